@@ -1,0 +1,171 @@
+"""Command line: ``harness run``, ``harness list`` (SPEC §9)."""
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import math
+import sys
+from pathlib import Path
+
+from methods import METHODS, Discretisation, get_method, resolve_discretisation
+from problems import PROBLEMS, Problem, get_problem
+
+from . import plots
+from .case import run_case
+from .provenance import provenance
+from .records import write_csv, write_json
+
+EXIT_USAGE = 2      # bad input, refused before any work
+EXIT_DIVERGED = 3   # a run blew up
+
+
+class UsageError(ValueError):
+    """Bad user input; the message names what is wrong and the valid choices."""
+
+
+def _floats(text: str) -> list[float]:
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
+
+
+def _positive(name: str, value: float | None) -> None:
+    if value is not None and not (math.isfinite(value) and value > 0):
+        raise UsageError(f"--{name} must be a positive finite number, got {value!r}")
+
+
+def plan_times(problem: Problem, t_end: float | None, times: list[float] | None) -> list[float]:
+    """Output times: explicit ones, else the problem's up to t_end (and t_end itself)."""
+    if times:
+        end = max(times) if t_end is None else t_end
+        bad = [t for t in times if not (math.isfinite(t) and 0 < t <= end * (1 + 1e-12))]
+        if bad:
+            raise UsageError(f"--times must lie in (0, t_end = {end:g}] s; got {bad}")
+        return sorted(set(times))
+    if t_end is None:
+        return list(problem.output_times)
+    _positive("t-end", t_end)
+    out = [t for t in problem.output_times if t <= t_end]
+    return sorted(set(out + [t_end]))
+
+
+def build_case(args) -> tuple[Problem, list[str], Discretisation, list[float]]:
+    """Validate every argument and build the case, before any work is done."""
+    if args.problem not in PROBLEMS:
+        raise UsageError(f"unknown problem {args.problem!r}; valid choices: {', '.join(PROBLEMS)}")
+    names = [m.strip() for m in args.methods.split(",") if m.strip()]
+    unknown = [m for m in names if m not in METHODS]
+    if unknown or not names:
+        raise UsageError(f"unknown method(s) {', '.join(unknown) or '(none given)'}; "
+                         f"valid choices: {', '.join(METHODS)}")
+    for name in ("dx", "h", "h_ratio", "dt", "cfl"):
+        _positive(name.replace("_", "-"), getattr(args, name))
+    if args.h is not None and args.h_ratio is not None:
+        raise UsageError("give --h or --h-ratio, not both")
+    if args.dt is not None and args.cfl is not None:
+        raise UsageError("give --dt or --cfl, not both")
+    if not (0.0 <= args.delta < 0.5) or not math.isfinite(args.delta):
+        raise UsageError(f"--delta must lie in [0, 0.5), got {args.delta}")
+    problem = get_problem(args.problem)
+    layout = args.layout or ("perturbed" if args.delta > 0 else "regular")
+    if layout == "perturbed" and args.delta == 0:
+        raise UsageError("--layout perturbed needs --delta > 0 (e.g. 0.05)")
+    disc = resolve_discretisation(problem, dx=args.dx, h=args.h, h_ratio=args.h_ratio, dt=args.dt,
+                                  cfl=args.cfl, layout=layout,
+                                  delta=args.delta if layout == "perturbed" else 0.0,
+                                  seed=args.seed, kernel=args.kernel, continuity=args.continuity)
+    times = plan_times(problem, args.t_end, args.times)
+    for m in names:
+        try:
+            get_method(m).check(problem, disc)
+        except ValueError as exc:
+            raise UsageError(str(exc)) from None
+    return problem, names, disc, times
+
+
+def _summary(rows: list[dict]) -> str:
+    cols = [("method", "{}"), ("layout", "{}"), ("t", "{:.4g}"), ("steps", "{}"),
+            ("n_points", "{}"), ("eps_pre", "{:.4e}"), ("eps_vel", "{:.4e}"),
+            ("eps_rho", "{:.4e}"), ("eps_pre_max", "{:.4e}"), ("wall_s", "{:.3f}"),
+            ("diverged", "{}")]
+    table = [[c for c, _ in cols]] + [[fmt.format(r.get(c, "")) for c, fmt in cols] for r in rows]
+    widths = [max(len(row[i]) for row in table) for i in range(len(cols))]
+    lines = ["  ".join(v.rjust(w) for v, w in zip(row, widths)) for row in table]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    return "\n".join(lines)
+
+
+def cmd_run(args) -> int:
+    problem, names, disc, times = build_case(args)
+    out = Path(args.out) if args.out else Path("results/runs") / _dt.datetime.now().strftime(
+        f"%Y%m%d-%H%M%S-{problem.name}")
+    rows, fields, failed = [], {}, False
+    for name in names:
+        res = run_case(problem, name, disc, times)
+        rows.extend(res.records)
+        failed |= any(r["diverged"] for r in res.records)
+        if res.fields:
+            fields[name] = res.fields[max(res.fields)]
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv(out / "runs.csv", rows)
+    write_json(out / "meta.json", {"command": sys.argv, "problem": problem.describe(),
+                                   "methods": names, "discretisation": disc.as_dict(),
+                                   "output_times": times, **provenance()})
+    if fields:
+        plots.profile_along_y(problem, fields, 0.0, out / "profile_y0")
+        plots.pressure_maps(problem, fields, out / "pressure_map")
+    print(_summary(rows))
+    print(f"\nwrote {out}/runs.csv, meta.json, profile_y0.png, pressure_map.png")
+    if failed:
+        print("error: at least one run diverged (see the 'error' column of runs.csv)", file=sys.stderr)
+        return EXIT_DIVERGED
+    return 0
+
+
+def cmd_list(args) -> int:
+    print("problems:")
+    for name, cls in PROBLEMS.items():
+        print(f"  {name:12s} {(cls.__doc__ or '').strip().splitlines()[0]}")
+    print("methods:")
+    for name, cls in METHODS.items():
+        print(f"  {name:12s} layouts: {', '.join(cls.layouts)}; {(cls.__doc__ or '').strip().splitlines()[0]}")
+    return 0
+
+
+def make_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="harness", description=__doc__)
+    sub = ap.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="run one case with one or more methods")
+    run.add_argument("--problem", default="gaussian", help=f"one of: {', '.join(PROBLEMS)}")
+    run.add_argument("--methods", default="fdtd", help=f"comma-separated, from: {', '.join(METHODS)}")
+    run.add_argument("--dx", type=float, help="particle / cell spacing (m)")
+    run.add_argument("--h", type=float, help="smoothing length (m)")
+    run.add_argument("--h-ratio", type=float, help="smoothing length over spacing, h/dx")
+    run.add_argument("--dt", type=float, help="time step (s)")
+    run.add_argument("--cfl", type=float, help="Courant number c0 dt / dx")
+    run.add_argument("--t-end", type=float, help="end time (s)")
+    run.add_argument("--times", type=_floats, help="output times (s), comma-separated")
+    run.add_argument("--layout", choices=("regular", "perturbed"))
+    run.add_argument("--delta", type=float, default=0.0, help="perturbation, fraction of dx [S23]")
+    run.add_argument("--seed", type=int, default=0, help="seed of the perturbed layout")
+    run.add_argument("--kernel", default="cubic", help="SPH kernel")
+    run.add_argument("--continuity", default="rho", help="SPH continuity form: rho or rho0")
+    run.add_argument("--out", help="output folder (default: results/runs/<timestamp>-<problem>)")
+    run.set_defaults(func=cmd_run)
+    ls = sub.add_parser("list", help="list problems and methods")
+    ls.set_defaults(func=cmd_list)
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = make_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except UsageError as exc:
+        print(f"harness: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,50 @@
+"""Numba kernels of the Yee staggered-grid scheme [S17]-[S18].
+
+Layout: ``p[i, j]`` at cell centres, ``u[i, j]`` on the x-face left of cell i (``nx+1`` faces),
+``v[i, j]`` on the y-face below cell j (``ny+1`` faces). Outermost faces are rigid walls and
+are never written. Rows listed in ``copy_dst`` take the values of rows ``copy_src`` (the copied
+side rows of the plane wave, SPEC §6.1) after every update of the field.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+
+@njit(cache=True, parallel=True, fastmath=False)
+def update_velocity(p, u, v, cu):
+    """[S17]: ``u -= cu * (p[i] - p[i-1])`` on interior faces; ``cu = dt / (rho0 dx)``."""
+    nx, ny = p.shape
+    for i in prange(nx):
+        for j in range(ny):
+            if i > 0:
+                u[i, j] -= cu * (p[i, j] - p[i - 1, j])
+            if j > 0:
+                v[i, j] -= cu * (p[i, j] - p[i, j - 1])
+
+
+@njit(cache=True, parallel=True, fastmath=False)
+def update_pressure(p, u, v, cp):
+    """[S18]: ``p -= cp * div(u)``; ``cp = rho0 c0^2 dt / dx``."""
+    nx, ny = p.shape
+    for i in prange(nx):
+        for j in range(ny):
+            p[i, j] -= cp * (u[i + 1, j] - u[i, j] + v[i, j + 1] - v[i, j])
+
+
+@njit(cache=True)
+def copy_rows(a, copy_src, copy_dst):
+    """Side rows: ``a[:, dst] = a[:, src]`` for each pair (column index j of a 2D array)."""
+    for k in range(copy_dst.size):
+        for i in range(a.shape[0]):
+            a[i, copy_dst[k]] = a[i, copy_src[k]]
+
+
+@njit(cache=True)
+def yee_steps(p, u, v, cu, cp, nsteps, copy_src, copy_dst):
+    """Advance ``nsteps`` leap-frog steps of [S17]-[S18]."""
+    for _ in range(nsteps):
+        update_velocity(p, u, v, cu)
+        copy_rows(u, copy_src, copy_dst)
+        update_pressure(p, u, v, cp)
+        copy_rows(p, copy_src, copy_dst)

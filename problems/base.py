@@ -1,0 +1,105 @@
+"""Problem interface (SPEC §6): medium, domain, exact solution, boundary description.
+
+A problem knows nothing about discretisations. It states *what* happens at its boundaries
+(declaratively, :class:`Boundary`) and each method decides *how* to realise it.
+"""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, fields, is_dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Medium:
+    """Quiescent lossless gas [S1]-[S3]."""
+
+    c0: float = 340.0
+    rho0: float = 1.0
+
+
+@dataclass(frozen=True)
+class Domain:
+    """Axis-aligned rectangle ``xmin <= x <= xmax``, ``ymin <= y <= ymax`` (m)."""
+
+    xmin: float
+    xmax: float
+    ymin: float
+    ymax: float
+
+    def lattice(self, dx: float) -> tuple[np.ndarray, np.ndarray]:
+        """1D coordinates ``i*dx`` of the integers i whose points fit in the domain (§6.1)."""
+        eps = 1e-9 * dx
+        ix = np.arange(np.ceil((self.xmin - eps) / dx), np.floor((self.xmax + eps) / dx) + 1)
+        iy = np.arange(np.ceil((self.ymin - eps) / dx), np.floor((self.ymax + eps) / dx) + 1)
+        return ix * dx, iy * dx
+
+
+@dataclass(frozen=True)
+class Boundary:
+    """Declarative boundary treatment (SPEC §6).
+
+    driven_x_max: points with ``x <= driven_x_max`` take the exact fields every step.
+    copy_rows: ``(y_lo, y_hi)``; points below ``y_lo`` copy the row at ``y_lo``, points above
+        ``y_hi`` copy the top interior row (largest lattice ``y <= y_hi``), same column.
+    edges: what the remaining domain edges are: ``"truncated"`` means the medium simply ends
+        there; SPH realises that as a free edge, FDTD as a rigid wall (normal velocity 0).
+    """
+
+    driven_x_max: float | None = None
+    copy_rows: tuple[float, float] | None = None
+    edges: str = "truncated"
+
+
+@dataclass(frozen=True)
+class ExactFields:
+    """Exact p', u, v, rho' at a set of points and one time."""
+
+    p: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    rho: np.ndarray
+
+
+@dataclass(frozen=True)
+class Defaults:
+    """Default discretisation of a problem: dx, and h (or h/dx), dt (or Courant number)."""
+
+    dx: float
+    h_ratio: float | None = None
+    h: float | None = None
+    cfl: float | None = None
+    dt: float | None = None
+
+
+class Problem(ABC):
+    """A 2D linear-acoustics problem with an exact solution."""
+
+    name: str = ""
+    medium: Medium
+    domain: Domain
+    boundary: Boundary
+    amplitude: float  # p_ref of the error norms [S24]
+    t_end: float
+    output_times: tuple[float, ...]
+    defaults: Defaults
+
+    @abstractmethod
+    def exact(self, x: np.ndarray, y: np.ndarray, t: float) -> ExactFields:
+        """Exact (p', u, v, rho') at points (x, y) and time t, vectorised over the points."""
+
+    def initial(self, x: np.ndarray, y: np.ndarray) -> ExactFields:
+        """Initial fields: the exact solution at t = 0."""
+        return self.exact(x, y, 0.0)
+
+    @abstractmethod
+    def error_region(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Boolean mask of the points over which errors [S24] are taken."""
+
+    def describe(self) -> dict:
+        """Parameters of this problem instance, for run records."""
+        own = {f.name: getattr(self, f.name) for f in fields(self) if f.repr} if is_dataclass(self) else {}
+        return {"problem": self.name, "c0": self.medium.c0, "rho0": self.medium.rho0,
+                "amplitude": self.amplitude, "t_end": self.t_end,
+                "output_times": list(self.output_times), **own}
