@@ -96,10 +96,9 @@ def _summary(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def cmd_run(args) -> int:
-    problem, names, disc, times = build_case(args)
-    out = Path(args.out) if args.out else Path("results/runs") / _dt.datetime.now().strftime(
-        f"%Y%m%d-%H%M%S-{problem.name}")
+def execute(problem: Problem, names: list[str], disc: Discretisation, times: list[float],
+            out: Path, stem: str = "runs", maps: bool = True) -> tuple[list[dict], bool]:
+    """Run every method on one case; write ``<stem>.csv``, meta JSON and figures into out."""
     rows, fields, failed = [], {}, False
     for name in names:
         res = run_case(problem, name, disc, times)
@@ -108,19 +107,42 @@ def cmd_run(args) -> int:
         if res.fields:
             fields[name] = res.fields[max(res.fields)]
     out.mkdir(parents=True, exist_ok=True)
-    write_csv(out / "runs.csv", rows)
-    write_json(out / "meta.json", {"command": sys.argv, "problem": problem.describe(),
-                                   "methods": names, "discretisation": disc.as_dict(),
-                                   "output_times": times, **provenance()})
+    meta = "meta" if stem == "runs" else stem
+    write_csv(out / f"{stem}.csv", rows)
+    write_json(out / f"{meta}.json", {"command": sys.argv, "problem": problem.describe(),
+                                      "methods": names, "discretisation": disc.as_dict(),
+                                      "output_times": times, **provenance()})
+    written = [f"{stem}.csv", f"{meta}.json"]
     if fields:
-        plots.profile_along_y(problem, fields, 0.0, out / "profile_y0")
-        plots.pressure_maps(problem, fields, out / "pressure_map")
+        prof = "profile_y0" if stem == "runs" else stem
+        plots.profile_along_y(problem, fields, 0.0, out / prof)
+        written.append(f"{prof}.png")
+        if maps:
+            plots.pressure_maps(problem, fields, out / "pressure_map")
+            written.append("pressure_map.png")
     print(_summary(rows))
-    print(f"\nwrote {out}/runs.csv, meta.json, profile_y0.png, pressure_map.png")
+    print(f"\nwrote {', '.join(str(out / w) for w in written)}")
     if failed:
-        print("error: at least one run diverged (see the 'error' column of runs.csv)", file=sys.stderr)
-        return EXIT_DIVERGED
-    return 0
+        print("error: at least one run diverged (see the 'error' column of the CSV)", file=sys.stderr)
+    return rows, failed
+
+
+def cmd_run(args) -> int:
+    problem, names, disc, times = build_case(args)
+    out = Path(args.out) if args.out else Path("results/runs") / _dt.datetime.now().strftime(
+        f"%Y%m%d-%H%M%S-{problem.name}")
+    _, failed = execute(problem, names, disc, times, out)
+    return EXIT_DIVERGED if failed else 0
+
+
+def cmd_validate(args) -> int:
+    """The published validation case: plane wave on its defaults (dx 0.05, h 0.10, dt 5e-7,
+    45 ms), standard SPH; writes plane-wave.csv/.json/.png into --out."""
+    problem = get_problem("plane-wave")
+    disc = resolve_discretisation(problem)
+    _, failed = execute(problem, ["sph"], disc, list(problem.output_times), Path(args.out),
+                        stem="plane-wave", maps=False)
+    return EXIT_DIVERGED if failed else 0
 
 
 def cmd_list(args) -> int:
@@ -138,7 +160,7 @@ def make_parser() -> argparse.ArgumentParser:
     sub = ap.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run one case with one or more methods")
     run.add_argument("--problem", default="gaussian", help=f"one of: {', '.join(PROBLEMS)}")
-    run.add_argument("--methods", default="fdtd", help=f"comma-separated, from: {', '.join(METHODS)}")
+    run.add_argument("--methods", default="sph,fdtd", help=f"comma-separated, from: {', '.join(METHODS)}")
     run.add_argument("--dx", type=float, help="particle / cell spacing (m)")
     run.add_argument("--h", type=float, help="smoothing length (m)")
     run.add_argument("--h-ratio", type=float, help="smoothing length over spacing, h/dx")
@@ -153,6 +175,9 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument("--continuity", default="rho", help="SPH continuity form: rho or rho0")
     run.add_argument("--out", help="output folder (default: results/runs/<timestamp>-<problem>)")
     run.set_defaults(func=cmd_run)
+    val = sub.add_parser("validate", help="the published plane-wave validation case (sph)")
+    val.add_argument("--out", default="results/validation")
+    val.set_defaults(func=cmd_validate)
     ls = sub.add_parser("list", help="list problems and methods")
     ls.set_defaults(func=cmd_list)
     return ap

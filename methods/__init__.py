@@ -3,8 +3,9 @@ from __future__ import annotations
 
 from .base import DivergenceError, Discretisation, Fields, Method, Samples, resolve_discretisation
 from .fdtd import FDTD
+from .sph import SPH
 
-METHODS: dict[str, type[Method]] = {cls.name: cls for cls in (FDTD,)}
+METHODS: dict[str, type[Method]] = {cls.name: cls for cls in (SPH, FDTD)}
 
 
 def get_method(name: str) -> type[Method]:

@@ -29,9 +29,21 @@ def test_run_gaussian_fdtd_defaults(tmp_path, capsys):
         assert (tmp_path / fig).stat().st_size > 10_000
 
 
+def test_run_sph_and_fdtd_side_by_side(tmp_path):
+    argv = ["run", "--problem", "gaussian", "--methods", "sph,fdtd", "--dx", "0.24", "--t-end",
+            "0.02", "--layout", "perturbed", "--delta", "0.05", "--seed", "2", "--out", str(tmp_path)]
+    # fdtd has no perturbed layouts: refused before any work, naming what it supports
+    assert main(argv) == 2
+    argv[argv.index("--layout"):argv.index("--out")] = []
+    assert main(argv + ["--kernel", "wendland"]) == 0
+    df = pd.read_csv(tmp_path / "runs.csv")
+    assert list(df["method"]) == ["sph", "fdtd"] and (df["t"] == 0.02).all()
+    assert df.loc[0, "kernel"] == "wendland" and df.loc[0, "mean_neighbours"] > 20
+
+
 @pytest.mark.parametrize("argv, text", [
     (["run", "--problem", "nope"], "valid choices: plane-wave, gaussian"),
-    (["run", "--methods", "nope"], "valid choices: fdtd"),
+    (["run", "--methods", "nope"], "valid choices: sph, fdtd"),
     (["run", "--cfl", "0.9"], "C <= 0.707107"),
     (["run", "--dx", "-1"], "--dx must be a positive"),
 ])
