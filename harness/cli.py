@@ -74,7 +74,8 @@ def build_case(args) -> tuple[Problem, list[str], Discretisation, list[float]]:
     disc = resolve_discretisation(problem, dx=args.dx, h=args.h, h_ratio=args.h_ratio, dt=args.dt,
                                   cfl=args.cfl, layout=layout,
                                   delta=args.delta if layout == "perturbed" else 0.0,
-                                  seed=args.seed, kernel=args.kernel, continuity=args.continuity)
+                                  seed=args.seed, kernel=args.kernel, continuity=args.continuity,
+                                  correction=args.correction)
     times = plan_times(problem, args.t_end, args.times)
     for m in names:
         try:
@@ -99,6 +100,7 @@ def _summary(rows: list[dict]) -> str:
 def execute(problem: Problem, names: list[str], disc: Discretisation, times: list[float],
             out: Path, stem: str = "runs", maps: bool = True) -> tuple[list[dict], bool]:
     """Run every method on one case; write ``<stem>.csv``, meta JSON and figures into out."""
+    prov = provenance()  # the code as it is when the run starts
     rows, fields, failed = [], {}, False
     for name in names:
         res = run_case(problem, name, disc, times)
@@ -111,7 +113,7 @@ def execute(problem: Problem, names: list[str], disc: Discretisation, times: lis
     write_csv(out / f"{stem}.csv", rows)
     write_json(out / f"{meta}.json", {"command": sys.argv, "problem": problem.describe(),
                                       "methods": names, "discretisation": disc.as_dict(),
-                                      "output_times": times, **provenance()})
+                                      "output_times": times, **prov})
     written = [f"{stem}.csv", f"{meta}.json"]
     if fields:
         prof = "profile_y0" if stem == "runs" else stem
@@ -173,6 +175,8 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument("--seed", type=int, default=0, help="seed of the perturbed layout")
     run.add_argument("--kernel", default="cubic", help="SPH kernel")
     run.add_argument("--continuity", default="rho", help="SPH continuity form: rho or rho0")
+    run.add_argument("--correction", default="gradient",
+                     help="csph: which corrected operator is exact, gradient or divergence")
     run.add_argument("--out", help="output folder (default: results/runs/<timestamp>-<problem>)")
     run.set_defaults(func=cmd_run)
     val = sub.add_parser("validate", help="the published plane-wave validation case (sph)")

@@ -1,11 +1,13 @@
 """Solvers behind one interface (:class:`methods.base.Method`), by name."""
 from __future__ import annotations
 
+from . import csph_ops, sph_ops
 from .base import DivergenceError, Discretisation, Fields, Method, Samples, resolve_discretisation
 from .fdtd import FDTD
 from .sph import SPH
+from .csph import CSPH
 
-METHODS: dict[str, type[Method]] = {cls.name: cls for cls in (SPH, FDTD)}
+METHODS: dict[str, type[Method]] = {cls.name: cls for cls in (SPH, CSPH, FDTD)}
 
 
 def get_method(name: str) -> type[Method]:
@@ -17,4 +19,4 @@ def get_method(name: str) -> type[Method]:
 
 
 __all__ = ["METHODS", "get_method", "Method", "Discretisation", "Fields", "Samples",
-           "DivergenceError", "resolve_discretisation"]
+           "DivergenceError", "resolve_discretisation", "csph_ops", "sph_ops"]

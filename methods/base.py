@@ -27,6 +27,7 @@ class Discretisation:
 
     dx: lattice spacing (m); h: smoothing length (m, SPH only); dt: time step (s).
     layout/delta/seed: [S23]. kernel/continuity: SPH options [S5]-[S7].
+    correction: which corrective-SPH operator is exact (``gradient`` or ``divergence``, methods.csph).
     """
 
     dx: float
@@ -37,6 +38,7 @@ class Discretisation:
     seed: int = 0
     kernel: str = "cubic"
     continuity: str = "rho"
+    correction: str = "gradient"
 
     def cfl(self, c0: float) -> float:
         """Courant number [S12]."""

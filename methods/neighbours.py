@@ -74,10 +74,10 @@ def build_csr(x: np.ndarray, y: np.ndarray, radius: float) -> tuple[np.ndarray, 
     ncx, ncy, xmin, ymin = _grid(x, y, radius)
     cid, start, members = _bin(x, y, radius, xmin, ymin, ncx, ncy)
     offsets = np.zeros(x.size + 1, np.int64)
-    empty = np.zeros(0, np.int64)
+    empty = np.zeros(0, np.int32)
     _scan(x, y, radius, cid, start, members, ncy, ncx, offsets, empty, False)
     offsets = np.cumsum(offsets)
-    nbrs = np.empty(offsets[-1], np.int64)
+    nbrs = np.empty(offsets[-1], np.int32)  # half the index traffic of int64
     _scan(x, y, radius, cid, start, members, ncy, ncx, offsets, nbrs, True)
     return offsets, nbrs
 

@@ -212,6 +212,15 @@ class SPH(Method):
         return Fields(step=self.step, t=tn, p=Samples(x, y, tn, p), u=Samples(x, y, tn, u),
                       v=Samples(x, y, tn, v), rho=Samples(x, y, tn, self.rho.copy()))
 
+    def energy(self) -> float:
+        """Acoustic energy ``sum V_i (p'_i^2/(2 rho0 c0^2) + rho0 |u_i|^2/2)`` at t_n
+        (synchronised velocities), what the adjoint pair [S6]/[S8] conserves up to O(dt^2)."""
+        med = self.problem.medium
+        f = self.fields()
+        vol = self.mass / (med.rho0 + self.rho)
+        return float(np.sum(vol * (f.p.values**2 / (2 * med.rho0 * med.c0**2)
+                                   + 0.5 * med.rho0 * (f.u.values**2 + f.v.values**2))))
+
     def momentum(self) -> np.ndarray:
         """Total momentum ``sum m_i u_i`` at the half step (what [S8] conserves exactly)."""
         return np.array([np.sum(self.mass * self.u), np.sum(self.mass * self.v)])

@@ -49,6 +49,20 @@ def test_rhs_pair_visits(benchmark, particles_250k, threads):
     assert np.isfinite(ax).all() and np.isfinite(d).all()
 
 
+@pytest.mark.parametrize("method", ["sph", "csph"])
+def test_step_cost_per_method(benchmark, method):
+    """One full leap-frog step at 250k particles (h/dx 1.44): csph's cost relative to sph."""
+    from problems import GaussianPulse
+
+    g = GaussianPulse(half_width=30.0)
+    disc = resolve_discretisation(g, dx=0.12)
+    m = get_method(method)(g, disc)
+    m._step()  # JIT warm
+    benchmark.pedantic(m._step, rounds=5, iterations=1, warmup_rounds=1)
+    benchmark.extra_info.update(particles=m.info["n_points"], pairs=m.info["pairs"])
+    assert m.info["n_points"] >= 250_000
+
+
 def test_neighbour_build(benchmark, particles_250k):
     p = particles_250k
     off, nb = benchmark.pedantic(build_csr, args=(p["x"], p["y"], 2 * p["h"] + 0.05),

@@ -1,0 +1,157 @@
+"""Numba kernels of corrective SPH [S13]-[S16] (kernel-gradient correction).
+
+The 2x2 symmetric matrices ``L = M^{-1}`` are stored as ``L[:, 0] = L_xx, L[:, 1] = L_xy,
+L[:, 2] = L_yy``. Two adjoint pairs (see :mod:`methods.csph`): the corrected gradient [S14]
+(:func:`acceleration_corrected`) with its adjoint divergence (:func:`continuity_adjoint`), and
+the corrected divergence [S15] (:func:`continuity_rate`) with its adjoint gradient
+(:func:`acceleration_adjoint`).
+"""
+from __future__ import annotations
+
+import math
+
+from numba import njit, prange
+
+from .kernels import kernel_f
+
+
+@njit(cache=True, inline="always")
+def _store_inverse(i, mxx, mxy, myy, min_rel_det, L, use):
+    """``L_i = M_i^{-1}``; guard: where ``det M / (tr M / 2)^2 < min_rel_det`` (a sparse or
+    degenerate neighbourhood, e.g. neighbours on one line) ``L_i = I`` and ``use[i]`` is False."""
+    det = mxx * myy - mxy * mxy
+    half_tr = 0.5 * (mxx + myy)
+    if half_tr > 0.0 and det > min_rel_det * half_tr * half_tr:
+        use[i] = True
+        L[i, 0] = myy / det
+        L[i, 1] = -mxy / det
+        L[i, 2] = mxx / det
+    else:
+        use[i] = False
+        L[i, 0] = 1.0
+        L[i, 1] = 0.0
+        L[i, 2] = 1.0
+
+
+@njit(cache=True, parallel=True)
+def correction_matrices(x, y, vol, offsets, nbrs, kid, h, min_rel_det, L, use):
+    """[S13] ``M_i^{ab} = sum_j V_j d_a W_ij (x_j - x_i)^b`` and its guarded inverse."""
+    for i in prange(x.size):
+        mxx = 0.0
+        mxy = 0.0
+        myy = 0.0
+        xi, yi = x[i], y[i]
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbrs[k]
+            dx, dy = xi - x[j], yi - y[j]
+            c = -vol[j] * kernel_f(kid, math.sqrt(dx * dx + dy * dy), h)
+            mxx += c * dx * dx
+            mxy += c * dx * dy
+            myy += c * dy * dy
+        _store_inverse(i, mxx, mxy, myy, min_rel_det, L, use)
+
+
+@njit(cache=True, parallel=True)
+def acceleration_corrected(x, y, rho, vol, offsets, nbrs, kid, h, rho0, c2, min_rel_det, L, use,
+                           ax, ay):
+    """[S13] and [S16] with the corrected gradient [S14] in one pass over the pairs:
+    ``a_i = -(1/rho_i) L_i sum_j V_j (p'_j - p'_i) grad_i W_ij``, ``p' = c0^2 rho'``.
+    Stores L (used by the next continuity rate at the same positions)."""
+    for i in prange(x.size):
+        mxx = 0.0
+        mxy = 0.0
+        myy = 0.0
+        sx = 0.0
+        sy = 0.0
+        xi, yi = x[i], y[i]
+        pi_ = c2 * rho[i]
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbrs[k]
+            dx, dy = xi - x[j], yi - y[j]
+            f = vol[j] * kernel_f(kid, math.sqrt(dx * dx + dy * dy), h)
+            mxx -= f * dx * dx
+            mxy -= f * dx * dy
+            myy -= f * dy * dy
+            c = (c2 * rho[j] - pi_) * f
+            sx += c * dx
+            sy += c * dy
+        _store_inverse(i, mxx, mxy, myy, min_rel_det, L, use)
+        inv_rho = 1.0 / (rho0 + rho[i])
+        ax[i] = -inv_rho * (L[i, 0] * sx + L[i, 1] * sy)
+        ay[i] = -inv_rho * (L[i, 1] * sx + L[i, 2] * sy)
+
+
+@njit(cache=True, parallel=True)
+def acceleration_adjoint(x, y, pterm, mass, offsets, nbrs, kid, h, L, ax, ay):
+    """Momentum rate adjoint to the corrected continuity [S15]-[S16]:
+    ``a_i = -sum_j m_j (p'_i/rho_i^2 L_i + p'_j/rho_j^2 L_j) grad_i W_ij`` (pterm = p'/rho^2).
+
+    The symmetric form [S8] with corrected kernel gradients (Bonet & Lok 1999): pair forces
+    stay antisymmetric, so momentum is conserved, and the pair (this, [S15]) is a discrete
+    adjoint pair, so the acoustic energy is conserved.
+    """
+    for i in prange(x.size):
+        s1x = 0.0
+        s1y = 0.0
+        s2x = 0.0
+        s2y = 0.0
+        xi, yi = x[i], y[i]
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbrs[k]
+            dx, dy = xi - x[j], yi - y[j]
+            f = mass[j] * kernel_f(kid, math.sqrt(dx * dx + dy * dy), h)
+            s1x += f * dx
+            s1y += f * dy
+            g = f * pterm[j]
+            s2x += g * (L[j, 0] * dx + L[j, 1] * dy)
+            s2y += g * (L[j, 1] * dx + L[j, 2] * dy)
+        pi_ = pterm[i]
+        ax[i] = -(pi_ * (L[i, 0] * s1x + L[i, 1] * s1y) + s2x)
+        ay[i] = -(pi_ * (L[i, 1] * s1x + L[i, 2] * s1y) + s2y)
+
+
+@njit(cache=True, parallel=True)
+def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho, L, out):
+    """[S16] ``d rho'_i/dt = -rho_i|rho0 div u_i`` with the corrected divergence [S15]
+    ``div u_i = tr(L_i sum_j V_j (u_j - u_i) (x) grad_i W_ij)``; with ``L_i = I`` this is the
+    standard [S6]/[S7]."""
+    for i in prange(x.size):
+        bxx = 0.0
+        bxy = 0.0
+        byx = 0.0
+        byy = 0.0
+        xi, yi, ui, vi = x[i], y[i], u[i], v[i]
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbrs[k]
+            dx, dy = xi - x[j], yi - y[j]
+            c = vol[j] * kernel_f(kid, math.sqrt(dx * dx + dy * dy), h)
+            du, dv = u[j] - ui, v[j] - vi
+            bxx += c * du * dx
+            bxy += c * du * dy
+            byx += c * dv * dx
+            byy += c * dv * dy
+        div = L[i, 0] * bxx + L[i, 1] * (bxy + byx) + L[i, 2] * byy
+        out[i] = -((rho0 + rho[i]) if form_rho else rho0) * div
+
+
+
+@njit(cache=True, parallel=True)
+def continuity_adjoint(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho, L, out):
+    """Continuity rate adjoint to the corrected gradient [S14]:
+    ``d rho'_i/dt = -rho_i|rho0 sum_j V_j (L_i u_i + L_j u_j) . grad_i W_ij``.
+
+    ``<u, G p> = -<D u, p>`` in the volume-weighted inner product for this D and [S14]'s G, for
+    any L, so the acoustic energy is conserved."""
+    for i in prange(x.size):
+        s = 0.0
+        xi, yi = x[i], y[i]
+        wxi = L[i, 0] * u[i] + L[i, 1] * v[i]
+        wyi = L[i, 1] * u[i] + L[i, 2] * v[i]
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbrs[k]
+            dx, dy = xi - x[j], yi - y[j]
+            f = vol[j] * kernel_f(kid, math.sqrt(dx * dx + dy * dy), h)
+            wx = wxi + L[j, 0] * u[j] + L[j, 1] * v[j]
+            wy = wyi + L[j, 1] * u[j] + L[j, 2] * v[j]
+            s += f * (wx * dx + wy * dy)
+        out[i] = -((rho0 + rho[i]) if form_rho else rho0) * s
