@@ -43,7 +43,7 @@ def test_run_sph_and_fdtd_side_by_side(tmp_path):
 
 @pytest.mark.parametrize("argv, text", [
     (["run", "--problem", "nope"], "valid choices: plane-wave, gaussian"),
-    (["run", "--methods", "nope"], "valid choices: sph, fdtd"),
+    (["run", "--methods", "nope"], "valid choices: sph, csph, fdtd"),
     (["run", "--cfl", "0.9"], "C <= 0.707107"),
     (["run", "--dx", "-1"], "--dx must be a positive"),
 ])
