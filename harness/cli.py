@@ -10,7 +10,7 @@ from pathlib import Path
 from methods import METHODS, Discretisation, get_method, resolve_discretisation
 from problems import PROBLEMS, Problem, get_problem
 
-from . import plots
+from . import anova, plots
 from .case import run_case
 from .provenance import provenance
 from .records import write_csv, write_json
@@ -182,6 +182,7 @@ def make_parser() -> argparse.ArgumentParser:
     val = sub.add_parser("validate", help="the published plane-wave validation case (sph)")
     val.add_argument("--out", default="results/validation")
     val.set_defaults(func=cmd_validate)
+    anova.add_parser(sub)
     ls = sub.add_parser("list", help="list problems and methods")
     ls.set_defaults(func=cmd_list)
     return ap
