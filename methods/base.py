@@ -125,10 +125,17 @@ class Method(ABC):
     check_every: int = 20
 
     def __init__(self, problem: Problem, disc: Discretisation):
+        self.check(problem, disc)  # refuse before any allocation
         self.problem, self.disc = problem, disc
         self.step = 0
         self.timings = Timings()
         self.info: dict = {}
+        with timed(self.timings, "setup"):
+            self._setup()
+
+    @abstractmethod
+    def _setup(self) -> None:
+        """Allocate and initialise the fields (timed as the set-up phase)."""
 
     @classmethod
     def cfl_limit(cls, disc: Discretisation) -> float | None:

@@ -43,12 +43,6 @@ class FDTD(Method):
         """[S19]: ``c0 dt sqrt(2)/dx <= 1`` on square cells."""
         return 1.0 / math.sqrt(2.0)
 
-    def __init__(self, problem: Problem, disc: Discretisation):
-        self.check(problem, disc)
-        super().__init__(problem, disc)
-        with timed(self.timings, "setup"):
-            self._setup()
-
     def _setup(self) -> None:
         pb, d = self.problem, self.disc
         med = pb.medium

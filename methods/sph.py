@@ -93,12 +93,6 @@ class SPH(Method):
             raise ValueError(f"unknown continuity form {disc.continuity!r}; valid choices: "
                              f"{', '.join(CONTINUITY_FORMS)}")
 
-    def __init__(self, problem: Problem, disc: Discretisation):
-        self.check(problem, disc)
-        super().__init__(problem, disc)
-        with timed(self.timings, "setup"):
-            self._setup()
-
     # -- set-up ---------------------------------------------------------------------------
     def _setup(self) -> None:
         pb, d = self.problem, self.disc
