@@ -10,7 +10,7 @@ from pathlib import Path
 from methods import METHODS, Discretisation, get_method, resolve_discretisation
 from problems import PROBLEMS, Problem, get_problem
 
-from . import anova, plots
+from . import anova, dispersion, plots
 from .case import run_case
 from .provenance import provenance
 from .records import write_csv, write_json
@@ -183,6 +183,7 @@ def make_parser() -> argparse.ArgumentParser:
     val.add_argument("--out", default="results/validation")
     val.set_defaults(func=cmd_validate)
     anova.add_parser(sub)
+    dispersion.add_parser(sub)
     ls = sub.add_parser("list", help="list problems and methods")
     ls.set_defaults(func=cmd_list)
     return ap

@@ -155,6 +155,14 @@ class Method(ABC):
                              f"its limit is C <= {limit:.6g} (dt <= "
                              f"{limit * disc.dx / problem.medium.c0:.4g} s at dx = {disc.dx:g})")
 
+    @classmethod
+    def symbol(cls, kx: np.ndarray, ky: np.ndarray, disc: Discretisation) -> np.ndarray:
+        """Effective wave vector ``K(k)`` of the semi-discrete scheme on its regular lattice:
+        a plane wave ``exp(i k.x)`` obeys ``d rho'/dt = -i rho0 K.u``, ``du/dt = -i c0^2 K rho'/rho0``,
+        so ``omega = c0 |K|`` before time stepping (``K = k`` for the exact operators).
+        Returns an array of shape ``(2,) + kx.shape``."""
+        raise NotImplementedError(f"{cls.name} has no dispersion analysis")
+
     def steps_for(self, t: float) -> int:
         """Number of steps that reaches time t (nearest integer multiple of dt)."""
         return int(round(t / self.disc.dt))

@@ -58,6 +58,14 @@ class CSPH(SPH):
             raise ValueError(f"unknown csph correction {disc.correction!r}; valid choices: "
                              f"{', '.join(CORRECTIONS)}")
 
+    @classmethod
+    def symbol(cls, kx, ky, disc: Discretisation) -> np.ndarray:
+        """On the regular lattice ``L = M^{-1} = I/(1+e)`` everywhere, so both forms are the
+        standard symbol divided by ``1+e = M_xx`` (``K -> k`` as ``k -> 0``)."""
+        small = 1e-6 / disc.dx
+        m_xx = cls.lattice_gradient_symbol(np.array(small), np.array(0.0), disc)[0] / small
+        return cls.lattice_gradient_symbol(kx, ky, disc) / m_xx
+
     def _on_rebuild(self) -> None:
         if not hasattr(self, "L"):
             self.L = np.zeros((self.x.size, 3))

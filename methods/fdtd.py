@@ -43,6 +43,11 @@ class FDTD(Method):
         """[S19]: ``c0 dt sqrt(2)/dx <= 1`` on square cells."""
         return 1.0 / math.sqrt(2.0)
 
+    @classmethod
+    def symbol(cls, kx, ky, disc: Discretisation) -> np.ndarray:
+        """Staggered central differences [S17]-[S18]: ``K_a = (2/dx) sin(k_a dx/2)``."""
+        return 2.0 / disc.dx * np.sin(0.5 * disc.dx * np.stack([np.asarray(kx), np.asarray(ky)]))
+
     def _setup(self) -> None:
         pb, d = self.problem, self.disc
         med = pb.medium

@@ -56,23 +56,27 @@ def _scan(x, y, radius, cid, start, members, ncy, ncx, offsets, nbrs, fill):
 
 def cell_order(x: np.ndarray, y: np.ndarray, cell: float) -> np.ndarray:
     """Permutation sorting particles into cell order (row-major cells) for memory locality."""
-    ncx, ncy, xmin, ymin = _grid(x, y, cell)
+    ncx, ncy, xmin, ymin, cell = _grid(x, y, cell)
     cid, _, members = _bin(x, y, cell, xmin, ymin, ncx, ncy)
     return members
 
 
 def _grid(x, y, cell):
+    """Cells of side >= ``cell`` covering the particles, at most ~4 per particle (a scattered
+    cloud, e.g. a run blowing up, must not allocate a huge empty grid)."""
     xmin, ymin = float(x.min()), float(y.min())
-    ncx = max(int((float(x.max()) - xmin) / cell) + 1, 1)
-    ncy = max(int((float(y.max()) - ymin) / cell) + 1, 1)
-    return ncx, ncy, xmin, ymin
+    wx, wy = float(x.max()) - xmin, float(y.max()) - ymin
+    cell = max(cell, np.sqrt(wx * wy / (4.0 * x.size + 1024.0)))
+    ncx = max(int(wx / cell) + 1, 1)
+    ncy = max(int(wy / cell) + 1, 1)
+    return ncx, ncy, xmin, ymin, cell
 
 
 def build_csr(x: np.ndarray, y: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
     """CSR neighbour list: neighbours of i are ``nbrs[offsets[i]:offsets[i+1]]`` (self excluded),
     every j with ``|x_i - x_j| < radius``. Cells of side ``radius`` make it O(N)."""
-    ncx, ncy, xmin, ymin = _grid(x, y, radius)
-    cid, start, members = _bin(x, y, radius, xmin, ymin, ncx, ncy)
+    ncx, ncy, xmin, ymin, cell = _grid(x, y, radius)
+    cid, start, members = _bin(x, y, cell, xmin, ymin, ncx, ncy)
     offsets = np.zeros(x.size + 1, np.int64)
     empty = np.zeros(0, np.int32)
     _scan(x, y, radius, cid, start, members, ncy, ncx, offsets, empty, False)
@@ -104,9 +108,13 @@ class NeighbourList:
         self.x0, self.y0 = x.copy(), y.copy()
         self.builds += 1
 
+    def stale(self, x: np.ndarray, y: np.ndarray) -> bool:
+        """True when some particle moved more than skin/2 since the last build."""
+        return max_displacement(x, y, self.x0, self.y0) > 0.5 * self.skin
+
     def update(self, x: np.ndarray, y: np.ndarray) -> bool:
         """Rebuild if needed; True when it did."""
-        if max_displacement(x, y, self.x0, self.y0) > 0.5 * self.skin:
+        if self.stale(x, y):
             self.build(x, y)
             return True
         return False

@@ -93,6 +93,27 @@ class SPH(Method):
             raise ValueError(f"unknown continuity form {disc.continuity!r}; valid choices: "
                              f"{', '.join(CONTINUITY_FORMS)}")
 
+    @classmethod
+    def lattice_gradient_symbol(cls, kx, ky, disc: Discretisation) -> np.ndarray:
+        """``K(k) = -sum_s dx^2 sin(k.s) F(|s|) s`` over the lattice vectors s in the support:
+        the symbol of both [S6] and [S8] linearised on the regular lattice (there
+        ``sum_s grad W = 0``, so sum and difference forms agree). ``K -> M k`` as ``k -> 0``."""
+        kern = get_kernel(disc.kernel)
+        n = int(np.ceil(kern.support * disc.h / disc.dx))
+        i = np.arange(-n, n + 1) * disc.dx
+        sx, sy = (a.ravel() for a in np.meshgrid(i, i, indexing="ij"))
+        r = np.hypot(sx, sy)
+        keep = (r > 0) & (r < kern.support * disc.h)
+        sx, sy, r = sx[keep], sy[keep], r[keep]
+        w = disc.dx**2 * kern.dwdr(r, disc.h) / r
+        kx, ky = np.asarray(kx, float), np.asarray(ky, float)
+        phase = np.sin(np.multiply.outer(kx, sx) + np.multiply.outer(ky, sy)) * w
+        return -np.stack([phase @ sx, phase @ sy])
+
+    @classmethod
+    def symbol(cls, kx, ky, disc: Discretisation) -> np.ndarray:
+        return cls.lattice_gradient_symbol(kx, ky, disc)
+
     # -- set-up ---------------------------------------------------------------------------
     def _setup(self) -> None:
         pb, d = self.problem, self.disc
@@ -174,7 +195,11 @@ class SPH(Method):
         self.step += 1
         t1 = self.step * dt
         self._impose_density(t1)
-        if self.nl.update(self.x, self.y):
+        if self.nl.stale(self.x, self.y):
+            # acoustic displacements are tiny: a stale list usually means a blow-up
+            self._check_finite(self.rho * self.problem.medium.c0**2)
+            with timed(self.timings, "neighbour"):
+                self.nl.build(self.x, self.y)
             self._on_rebuild()
         self._acceleration()
         sph_ops.kick(self.u, self.v, self.ax, self.ay, dt)
