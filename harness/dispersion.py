@@ -192,11 +192,36 @@ def figures(out, phase, pwt, measured) -> None:
         plots.save(fig, out / f"plane_wave_{sweep}", ("png", "svg"))
 
 
+def summary(pwt, measured) -> str:
+    """A short explanation with the headline numbers, written beside the tables."""
+    pick = lambda m, k, hr: pwt[(pwt.sweep == "h_ratio") & (pwt.method == m) & (pwt.kernel == k)
+                                & np.isclose(pwt.h_ratio, hr)].iloc[0]
+    lines = ["# Dispersion analysis (written by `harness dispersion`)", "",
+             __doc__.strip().split("\n\n", 1)[1].replace("\n", " "), "",
+             "Plane wave (800 rad/s, dx 0.05 m, C 0.35): phase speed and the eps_pre at 45 ms "
+             "that the phase lag alone predicts:", "",
+             "| method | h/dx | c_num/c0 | eps_pre predicted |", "|---|---:|---:|---:|"]
+    for m, k, hr in (("sph", "cubic", 1.44), ("sph", "cubic", 2.0), ("sph", "wendland", 2.0),
+                     ("csph", "cubic", 1.44), ("csph", "cubic", 2.0), ("fdtd", "", 2.0)):
+        r = pick(m, k, hr)
+        lines.append(f"| {m} {k} | {hr:g} | {r.c_ratio:.5f} | {r.eps_pre_predicted:.4f} |")
+    if measured is not None:
+        lines += ["", "Direct sph (cubic) runs against the prediction:", "",
+                  "| dx | h/dx | eps_pre measured | predicted |", "|---:|---:|---:|---:|"]
+        lines += [f"| {r.dx:g} | {r.h_ratio:g} | {r.eps_pre_measured:.4f} | "
+                  f"{r.eps_pre_predicted:.4f} |" for r in measured.itertuples()]
+    lines += ["", "Files: phase_speed.csv (c_num/c0 and amplification vs points per wavelength, "
+              "C, angle, h/dx, kernel), stability.csv (Courant limit on the regular lattice; free "
+              "edges can lower it), plane_wave_prediction.csv, plane_wave_measured.csv, and the "
+              "figures phase_speed, plane_wave_h_ratio, plane_wave_dx (PNG and SVG).", ""]
+    return "\n".join(lines)
+
+
 def cmd_dispersion(args) -> int:
     from pathlib import Path
 
     from .provenance import provenance
-    from .records import write_csv, write_json
+    from .records import atomic_write_text, write_csv, write_json
 
     out = Path(args.out)
     pw = PlaneWave()
@@ -207,6 +232,7 @@ def cmd_dispersion(args) -> int:
     measured = None if args.quick else write_csv(out / "plane_wave_measured.csv", measured_runs(pw))
     figures(out, phase, pwt, measured)
     write_json(out / "meta.json", meta)
+    atomic_write_text(out / "README.md", summary(pwt, measured))
     print(f"wrote {out}/phase_speed.csv, stability.csv, plane_wave_prediction.csv"
           f"{'' if args.quick else ', plane_wave_measured.csv'} and figures")
     return 0
