@@ -5,7 +5,6 @@ import math
 
 import numpy as np
 
-from problems import Problem
 
 from . import fdtd_ops
 from .base import Discretisation, Fields, Method, Samples, timed

@@ -7,7 +7,6 @@ side rows of the plane wave, SPEC §6.1) after every update of the field.
 """
 from __future__ import annotations
 
-import numpy as np
 from numba import njit, prange
 
 

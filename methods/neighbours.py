@@ -57,8 +57,7 @@ def _scan(x, y, radius, cid, start, members, ncy, ncx, offsets, nbrs, fill):
 def cell_order(x: np.ndarray, y: np.ndarray, cell: float) -> np.ndarray:
     """Permutation sorting particles into cell order (row-major cells) for memory locality."""
     ncx, ncy, xmin, ymin, cell = _grid(x, y, cell)
-    cid, _, members = _bin(x, y, cell, xmin, ymin, ncx, ncy)
-    return members
+    return _bin(x, y, cell, xmin, ymin, ncx, ncy)[2]
 
 
 def _grid(x, y, cell):
