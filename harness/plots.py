@@ -13,6 +13,7 @@ def _pyplot():
     import matplotlib
 
     matplotlib.use("Agg")
+    matplotlib.rcParams["svg.hashsalt"] = "sph-acoustics-bench"  # stable SVG ids
     import matplotlib.pyplot as plt
 
     return plt
@@ -23,7 +24,9 @@ def save(fig, path: Path, formats=("png",)) -> list[Path]:
     for ext in formats:
         p = Path(path).with_suffix("." + ext)
         p.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(p, dpi=130, bbox_inches="tight")
+        # no creation date in the file: the same data give the same bytes
+        meta = {"Date": None} if ext in ("svg", "pdf") else {}
+        fig.savefig(p, dpi=130, bbox_inches="tight", metadata=meta)
         out.append(p)
     _pyplot().close(fig)
     return out
