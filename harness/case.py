@@ -30,12 +30,27 @@ def base_row(problem: Problem, method_name: str, disc: Discretisation) -> dict:
             "h_ratio": disc.h / disc.dx, "dt": disc.dt, "cfl": disc.cfl(c0), **d}
 
 
+def _advance(method, t: float, progress) -> Fields:
+    """advance_to(t), in about 100 chunks when a progress callback wants the step count."""
+    if progress is None:
+        return method.advance_to(t)
+    target = method.steps_for(t)
+    chunk = max(1, target // 100)
+    while method.step + chunk < target:
+        method.advance_to((method.step + chunk) * method.disc.dt)
+        progress(method.step)
+    f = _advance(method, t, tick)
+    progress(method.step)
+    return f
+
+
 def run_case(problem: Problem, method_name: str, disc: Discretisation, times: list[float],
-             keep_fields: bool = True) -> CaseResult:
+             keep_fields: bool = True, progress: bool = False) -> CaseResult:
     """Run one method to each output time; a blow-up is recorded, not raised.
 
     Each record carries the errors [S24] at that time and the cumulative wall/CPU seconds by
-    phase up to it (setup, neighbour search, stepping).
+    phase up to it (setup, neighbour search, stepping; the phases are exclusive).
+    ``progress`` shows a bar (tqdm) once the run has taken more than a few seconds.
     """
     cls = get_method(method_name)
     row0 = base_row(problem, method_name, disc)
@@ -43,11 +58,17 @@ def run_case(problem: Problem, method_name: str, disc: Discretisation, times: li
     method = cls(problem, disc)
     result = CaseResult(records=[], method=method)
     failure: str | None = None
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=method.steps_for(max(times)), desc=method_name, unit="step", delay=3,
+                   leave=False)
+    tick = None if bar is None else (lambda n: bar.update(n - bar.n))
     for t in sorted(times):
         row = {**row0, "t": t}
         if failure is None:
             try:
-                f = method.advance_to(t)
+                f = _advance(method, t, tick)
                 row.update(error_norms(problem, f), t_actual=f.t, diverged=False, error="")
                 if keep_fields:
                     result.fields[t] = f
@@ -63,4 +84,6 @@ def run_case(problem: Problem, method_name: str, disc: Discretisation, times: li
         for phase, v in method.timings.cpu.items():
             row[f"cpu_{phase}_s"] = v
         result.records.append(row)
+    if bar is not None:
+        bar.close()
     return result

@@ -1,4 +1,4 @@
-"""Command line: ``harness run``, ``harness list`` (SPEC §9)."""
+"""Command line: ``harness run``, ``study``, ``report``, ``anova``, ``dispersion``, ``list`` (SPEC §9)."""
 from __future__ import annotations
 
 import argparse
@@ -17,6 +17,7 @@ from .records import write_csv, write_json
 
 EXIT_USAGE = 2      # bad input, refused before any work
 EXIT_DIVERGED = 3   # a run blew up
+EXIT_INTERRUPTED = 130  # SIGINT / SIGTERM during a study (finished cases are stored)
 
 
 class UsageError(ValueError):
@@ -103,7 +104,7 @@ def execute(problem: Problem, names: list[str], disc: Discretisation, times: lis
     prov = provenance()  # the code as it is when the run starts
     rows, fields, failed = [], {}, False
     for name in names:
-        res = run_case(problem, name, disc, times)
+        res = run_case(problem, name, disc, times, progress=True)
         rows.extend(res.records)
         failed |= any(r["diverged"] for r in res.records)
         if res.fields:
@@ -147,6 +148,35 @@ def cmd_validate(args) -> int:
     return EXIT_DIVERGED if failed else 0
 
 
+def cmd_study(args) -> int:
+    from .study import run_study
+    from .studies import get_study
+    try:
+        study = get_study(args.name)
+        out = Path(args.out) if args.out else Path("results") / (study.name + ("-quick" if args.quick else ""))
+        files, _ = run_study(study, out, quick=args.quick, resume=args.resume, jobs=args.jobs,
+                             executor=args.executor, scheduler=args.scheduler,
+                             store=Path(args.store) if args.store else None)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    except KeyboardInterrupt:
+        print(f"harness: interrupted; finished cases are stored, complete the study with "
+              f"--resume", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    print(f"wrote {', '.join(str(out / f) for f in files)}")
+    return 0
+
+
+def cmd_report(args) -> int:
+    from .study import report_study
+    try:
+        files = report_study(Path(args.dir))
+    except (FileNotFoundError, ValueError) as exc:
+        raise UsageError(str(exc)) from None
+    print(f"wrote {', '.join(str(Path(args.dir) / f) for f in files)}")
+    return 0
+
+
 def cmd_list(args) -> int:
     print("problems:")
     for name, cls in PROBLEMS.items():
@@ -182,6 +212,23 @@ def make_parser() -> argparse.ArgumentParser:
     val = sub.add_parser("validate", help="the published plane-wave validation case (sph)")
     val.add_argument("--out", default="results/validation")
     val.set_defaults(func=cmd_validate)
+    from .executors import EXECUTORS
+    from .studies import STUDIES
+    st = sub.add_parser("study", help="run a named study (SPEC §8)")
+    st.add_argument("name", help=f"one of: {', '.join(STUDIES)}")
+    st.add_argument("--quick", action="store_true", help="the small variant (CI)")
+    st.add_argument("--out", help="output folder (default: results/<name>[-quick])")
+    st.add_argument("--resume", action="store_true",
+                    help="reuse every finished case in the store instead of recomputing it")
+    st.add_argument("--jobs", type=int, default=1, help="cases run at once (default 1)")
+    st.add_argument("--executor", default="local", help=f"one of: {', '.join(EXECUTORS)}")
+    st.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://10.0.0.1:8786")
+    st.add_argument("--store", help="case store folder (default OUT/cases); studies sharing a "
+                    "store share their identical cases")
+    st.set_defaults(func=cmd_study)
+    rep = sub.add_parser("report", help="rebuild a study's tables and figures from its records")
+    rep.add_argument("dir", help="a study's output folder")
+    rep.set_defaults(func=cmd_report)
     anova.add_parser(sub)
     dispersion.add_parser(sub)
     ls = sub.add_parser("list", help="list problems and methods")

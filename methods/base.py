@@ -87,10 +87,13 @@ class Fields:
 
 @dataclass
 class Timings:
-    """Wall and CPU seconds by phase."""
+    """Wall and CPU seconds by phase. Phases are exclusive: a phase timed inside another (a
+    neighbour rebuild inside a step) is subtracted from the outer one, so the phases add up to
+    the total and can be compared side by side."""
 
     wall: dict = field(default_factory=dict)
     cpu: dict = field(default_factory=dict)
+    _inner: list = field(default_factory=list, repr=False)
 
     def add(self, phase: str, wall: float, cpu: float) -> None:
         self.wall[phase] = self.wall.get(phase, 0.0) + wall
@@ -98,17 +101,24 @@ class Timings:
 
 
 class timed:
-    """Context manager adding the wall and process-CPU time of a block to ``timings[phase]``."""
+    """Context manager adding the wall and process-CPU time of a block, minus that of blocks
+    timed inside it, to ``timings[phase]``."""
 
     def __init__(self, timings: Timings, phase: str):
         self.timings, self.phase = timings, phase
 
     def __enter__(self):
+        self.timings._inner.append([0.0, 0.0])
         self.w, self.c = time.perf_counter(), time.process_time()
         return self
 
     def __exit__(self, *exc):
-        self.timings.add(self.phase, time.perf_counter() - self.w, time.process_time() - self.c)
+        w, c = time.perf_counter() - self.w, time.process_time() - self.c
+        iw, ic = self.timings._inner.pop()
+        self.timings.add(self.phase, w - iw, c - ic)
+        if self.timings._inner:
+            self.timings._inner[-1][0] += w
+            self.timings._inner[-1][1] += c
         return False
 
 

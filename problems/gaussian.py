@@ -1,8 +1,9 @@
 """2D Gaussian acoustic pulse of the CAA workshops, [S21]-[S22]."""
 from __future__ import annotations
 
+import functools
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.interpolate import BPoly
@@ -44,7 +45,6 @@ class GaussianPulse(Problem):
     c0: float = 340.0
     rho0: float = 1.0
     r_step: float = 0.01
-    _tables: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     name = "gaussian"
 
@@ -77,31 +77,7 @@ class GaussianPulse(Problem):
         return np.ones(np.shape(x), dtype=bool)
 
     def _table(self, t: float, r_max: float) -> tuple[BPoly, BPoly]:
-        key = (float(t), r_max)
-        if key not in self._tables:
-            self._tables[key] = self._build_table(t, r_max)
-        return self._tables[key]
-
-    def _build_table(self, t: float, r_max: float) -> tuple[BPoly, BPoly]:
-        alpha, c0 = self.alpha, self.c0
-        xi_max = math.sqrt(4 * alpha * 40)
-        panels = int(math.ceil(xi_max * (r_max + c0 * abs(t)) / (2 * math.pi))) + 4
-        edges = np.linspace(0.0, xi_max, panels + 1)
-        half = 0.5 * np.diff(edges)
-        xi = ((edges[:-1] + half)[:, None] + half[:, None] * _GL_NODES[None, :]).ravel()
-        w = (half[:, None] * _GL_WEIGHTS[None, :]).ravel()
-        g = np.exp(-xi**2 / (4 * alpha)) * xi * w
-        wp = g * np.cos(c0 * xi * t) * self.A / (2 * alpha)
-        wu = g * np.sin(c0 * xi * t) * self.A / (2 * alpha * self.rho0 * c0)
-        r = np.arange(0.0, r_max + 0.5 * self.r_step, self.r_step)
-        P = np.empty((r.size, 3))
-        U = np.empty((r.size, 3))
-        for s in range(0, r.size, 256):  # chunks keep the (r, xi) matrices small
-            rr = r[s:s + 256, None]
-            b0, d0, dd0, b1, d1, dd1 = _bessel_derivatives(rr * xi[None, :])
-            P[s:s + 256] = np.stack([b0 @ wp, d0 @ (wp * xi), dd0 @ (wp * xi**2)], axis=1)
-            U[s:s + 256] = np.stack([b1 @ wu, d1 @ (wu * xi), dd1 @ (wu * xi**2)], axis=1)
-        return BPoly.from_derivatives(r, P), BPoly.from_derivatives(r, U)
+        return _radial_table(self.A, self.b, self.c0, self.rho0, self.r_step, float(t), r_max)
 
     def exact(self, x: np.ndarray, y: np.ndarray, t: float) -> ExactFields:
         """[S22] at points (x, y), time t (centred at the origin; t < 0 is the time reverse)."""
@@ -117,3 +93,30 @@ class GaussianPulse(Problem):
             cx = np.where(r > 0, x / r, 0.0)
             cy = np.where(r > 0, y / r, 0.0)
         return ExactFields(p=p, u=ur * cx, v=ur * cy, rho=p / self.c0**2)
+
+
+@functools.lru_cache(maxsize=64)
+def _radial_table(A: float, b: float, c0: float, rho0: float, r_step: float, t: float,
+                  r_max: float) -> tuple[BPoly, BPoly]:
+    """p'(r) and u_r(r) at time t [S22] as quintic Hermite interpolants on an r_step grid.
+
+    A pure function, memoised: a study evaluates the same times in many cases."""
+    alpha = math.log(2.0) / b**2
+    xi_max = math.sqrt(4 * alpha * 40)
+    panels = int(math.ceil(xi_max * (r_max + c0 * abs(t)) / (2 * math.pi))) + 4
+    edges = np.linspace(0.0, xi_max, panels + 1)
+    half = 0.5 * np.diff(edges)
+    xi = ((edges[:-1] + half)[:, None] + half[:, None] * _GL_NODES[None, :]).ravel()
+    w = (half[:, None] * _GL_WEIGHTS[None, :]).ravel()
+    g = np.exp(-xi**2 / (4 * alpha)) * xi * w
+    wp = g * np.cos(c0 * xi * t) * A / (2 * alpha)
+    wu = g * np.sin(c0 * xi * t) * A / (2 * alpha * rho0 * c0)
+    r = np.arange(0.0, r_max + 0.5 * r_step, r_step)
+    P = np.empty((r.size, 3))
+    U = np.empty((r.size, 3))
+    for s in range(0, r.size, 256):  # chunks keep the (r, xi) matrices small
+        rr = r[s:s + 256, None]
+        b0, d0, dd0, b1, d1, dd1 = _bessel_derivatives(rr * xi[None, :])
+        P[s:s + 256] = np.stack([b0 @ wp, d0 @ (wp * xi), dd0 @ (wp * xi**2)], axis=1)
+        U[s:s + 256] = np.stack([b1 @ wu, d1 @ (wu * xi), dd1 @ (wu * xi**2)], axis=1)
+    return BPoly.from_derivatives(r, P), BPoly.from_derivatives(r, U)

@@ -1,0 +1,13 @@
+"""Registry of studies (SPEC §8): name -> :class:`harness.study.Study`."""
+from __future__ import annotations
+
+from . import convergence, cputime, snapshots, table9
+
+STUDIES = {s.name: s for s in (table9.STUDY, convergence.STUDY, cputime.STUDY, snapshots.STUDY)}
+
+
+def get_study(name: str):
+    try:
+        return STUDIES[name]
+    except KeyError:
+        raise ValueError(f"unknown study {name!r}; valid choices: {', '.join(STUDIES)}") from None

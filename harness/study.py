@@ -1,0 +1,287 @@
+"""Study framework: a study is a named list of cases plus the post-processing of their records.
+
+Data flow: ``Study.cases(quick)`` -> :class:`CaseSpec` (problem x method x discretisation x
+seed x output times) -> hashed key -> :func:`run_spec` in an executor -> record stored at once
+(:mod:`harness.store`) -> ``runs.csv`` (one row per case x output time) -> ``Study.report``
+(tables as CSV + Markdown, figures as PNG + SVG). ``harness report DIR`` repeats only the last
+two steps, from the stored records.
+"""
+from __future__ import annotations
+
+import datetime as _dt
+import math
+import os
+import signal
+import sys
+import time
+import traceback
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from methods import Discretisation, get_method, resolve_discretisation
+from problems import get_problem
+
+from .case import EPS_KEYS, base_row, run_case
+from .executors import get_executor, set_numba_threads, threads_per_worker
+from .provenance import git_commit, provenance, versions
+from .records import write_csv, write_json
+from .store import CaseStore, case_key, relpath
+
+
+@dataclass(frozen=True)
+class CaseSpec:
+    """One case of a study. ``disc`` holds the arguments of :func:`resolve_discretisation`
+    (dx, h or h_ratio, dt or cfl, layout, delta, seed, kernel, ...); ``tags`` are the study's
+    labels for it (not physics, not hashed); ``capture`` names a field capture in CAPTURES."""
+
+    problem: str
+    method: str
+    disc: dict
+    times: tuple[float, ...] = ()
+    problem_params: dict = field(default_factory=dict)
+    tags: dict = field(default_factory=dict)
+    capture: str = ""
+
+    def resolve(self) -> tuple:
+        problem = get_problem(self.problem, **self.problem_params)
+        disc = resolve_discretisation(problem, **self.disc)
+        times = tuple(float(t) for t in (self.times or problem.output_times))
+        return problem, disc, times
+
+    def canonical(self) -> dict:
+        """Everything that determines the numbers, with dx, h, dt resolved."""
+        problem, disc, times = self.resolve()
+        return {"problem": self.problem, "problem_params": dict(sorted(self.problem_params.items())),
+                "method": self.method, "disc": disc.as_dict(), "times": list(times),
+                "capture": self.capture}
+
+
+@dataclass(frozen=True)
+class StudyData:
+    """What a study's report works from: the stored records, never a recomputation."""
+
+    meta: dict
+    out: Path
+    rows: pd.DataFrame
+    store: CaseStore
+
+    @property
+    def quick(self) -> bool:
+        return bool(self.meta.get("quick"))
+
+
+@dataclass(frozen=True)
+class Study:
+    """``cases(quick)`` lists the cases; ``report(data)`` writes the tables and figures and
+    returns their file names. ``serial`` studies (timing) run one case at a time, JIT warm."""
+
+    name: str
+    description: str
+    cases: Callable[[bool], list[CaseSpec]]
+    report: Callable[[StudyData], list[str]]
+    serial: bool = False
+
+
+# -- field captures: arrays a study keeps beyond the error norms --------------------------
+def capture_snapshot(problem, disc: Discretisation, fields: dict) -> dict[str, np.ndarray]:
+    """rho' on the lattice (every ``stride``-th point, float32) and full-resolution profiles
+    of rho', p', u along the row of points nearest y = 0, at each output time."""
+    out: dict[str, np.ndarray] = {}
+    for i, t in enumerate(sorted(fields)):
+        f = fields[t]
+        out[f"t_{i}"] = np.array([f.t, f.step])
+        s = f.rho
+        spacing = disc.dx  # points sit near a lattice of this spacing (regular layouts)
+        ix = np.round((s.x - s.x.min()) / spacing).astype(np.int64)
+        iy = np.round((s.y - s.y.min()) / spacing).astype(np.int64)
+        grid = np.full((iy.max() + 1, ix.max() + 1), np.nan)
+        grid[iy, ix] = s.values
+        stride = max(1, int(math.ceil(max(grid.shape) / 300)))
+        out[f"map_{i}"] = grid[::stride, ::stride].astype(np.float32)
+        out[f"map_axes_{i}"] = np.array([s.x.min(), s.y.min(), spacing * stride])
+        for name in ("rho", "p", "u"):
+            smp = getattr(f, name)
+            row = np.abs(smp.y) <= np.min(np.abs(smp.y)) + 1e-9
+            order = np.argsort(smp.x[row])
+            out[f"{name}_x_{i}"] = smp.x[row][order]
+            out[f"{name}_y_{i}"] = smp.y[row][order]
+            out[f"{name}_{i}"] = smp.values[row][order]
+    return out
+
+
+CAPTURES: dict[str, Callable] = {"snapshot": capture_snapshot}
+
+
+def code_version() -> str:
+    return f"{versions().get('sph-acoustics-bench')}+{git_commit()}"
+
+
+def _failed_rows(spec: dict, message: str) -> list[dict]:
+    problem = get_problem(spec["problem"], **spec["problem_params"])
+    row0 = base_row(problem, spec["method"], Discretisation(**spec["disc"]))
+    return [{**row0, "t": t, **{k: math.nan for k in EPS_KEYS}, "diverged": False,
+             "error": message} for t in spec["times"]]
+
+
+def run_spec(task: tuple) -> tuple[dict, dict | None]:
+    """Run one case (in a worker); every outcome, even an exception, becomes a record."""
+    spec, key, code, context = task
+    import numba
+    # thread-local in numba: set here, in the thread that runs the case (Dask runs tasks in
+    # a thread of its own, not the one a worker initialiser ran in)
+    set_numba_threads(context.get("threads"))
+    w0 = time.perf_counter()
+    arrays = None
+    try:
+        problem = get_problem(spec["problem"], **spec["problem_params"])
+        disc = Discretisation(**spec["disc"])
+        capture = CAPTURES[spec["capture"]] if spec["capture"] else None
+        res = run_case(problem, spec["method"], disc, list(spec["times"]),
+                       keep_fields=capture is not None)
+        rows = res.records
+        status = "diverged" if any(r["diverged"] for r in rows) else "done"
+        error = next((r["error"] for r in rows if r["error"]), "")
+        if capture is not None and res.fields:
+            arrays = capture(problem, disc, res.fields)
+        tb = ""
+    except Exception as exc:  # recorded, and the study carries on
+        status, error, tb = "failed", f"{type(exc).__name__}: {exc}", traceback.format_exc()
+        rows = _failed_rows(spec, error)
+    record = {"format": 1, "key": key, "code_version": code, "spec": spec, "status": status,
+              "error": error, "traceback": tb, "rows": rows, "provenance": provenance(),
+              "worker": {"pid": os.getpid(), "numba_threads": numba.get_num_threads(), **context},
+              "elapsed_s": time.perf_counter() - w0,
+              "finished": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")}
+    return record, arrays
+
+
+def _broken(task: tuple, exc: BaseException) -> tuple[dict, None]:
+    spec, key, code, context = task
+    msg = f"worker lost: {type(exc).__name__}: {exc}"
+    return ({"format": 1, "key": key, "code_version": code, "spec": spec, "status": "failed",
+             "error": msg, "traceback": "", "rows": _failed_rows(spec, msg),
+             "provenance": provenance(), "worker": context, "elapsed_s": math.nan,
+             "finished": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")}, None)
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, handled like Ctrl-C: finished cases are on disk, the rest is left."""
+
+
+def _on_sigterm(signum, frame):
+    raise _Terminated()
+
+
+def _warm_up(specs: list[dict]) -> None:
+    """Compile (or load from cache) every method's kernels before a timed serial study."""
+    seen = set()
+    for spec in sorted(specs, key=lambda s: s["disc"]["dx"], reverse=True):
+        if spec["method"] in seen:
+            continue
+        seen.add(spec["method"])
+        problem = get_problem(spec["problem"], **spec["problem_params"])
+        disc = Discretisation(**spec["disc"])
+        run_case(problem, spec["method"], disc, [3 * disc.dt], keep_fields=False)
+
+
+def run_study(study: Study, out: Path, quick: bool = False, resume: bool = False, jobs: int = 1,
+              executor: str = "local", scheduler: str | None = None,
+              store: Path | None = None) -> tuple[list[str], dict]:
+    """Run (or, with ``resume``, complete) a study; every finished case is stored at once."""
+    if study.serial and (jobs != 1 or executor != "local"):
+        raise ValueError(f"study {study.name!r} measures CPU time: it runs serially in this "
+                         "process (--jobs 1 --executor local); never time inside a parallel sweep")
+    ex = get_executor(executor, jobs, scheduler)  # refuses bad choices before any work
+    specs = study.cases(quick)
+    for s in specs:  # every case checked before any is run
+        problem, disc, _ = s.resolve()
+        get_method(s.method).check(problem, disc)
+    code = code_version()
+    canon = [s.canonical() for s in specs]
+    keys = [case_key(c, code) for c in canon]
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    cs = CaseStore(Path(store) if store else out / "cases")
+    meta = {"study": study.name, "description": study.description, "quick": quick,
+            "command": sys.argv, "store": relpath(cs.root, out), "executor": executor,
+            "jobs": jobs, "scheduler": scheduler, "code_version": code,
+            "started": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+            "status": "running", "cases": [{"key": k, "tags": s.tags} for k, s in zip(keys, specs)],
+            **provenance()}
+    write_json(out / "meta.json", meta)
+
+    def reusable(key: str) -> bool:
+        rec = cs.load(key) if resume else None
+        if rec is None or rec["status"] == "failed":
+            return False
+        return not study.serial or rec["worker"].get("concurrency") == 1
+
+    todo, seen = [], set()
+    for k, c in zip(keys, canon):
+        if k not in seen and not reusable(k):
+            todo.append((c, k, code, {"executor": executor, "concurrency": jobs,
+                                      "threads": threads_per_worker(jobs) if jobs > 1 else None}))
+        seen.add(k)
+    print(f"{study.name}: {len(set(keys))} cases, {len(set(keys)) - len(todo)} already stored, "
+          f"{len(todo)} to run ({executor}, {jobs} job{'s' if jobs > 1 else ''})", file=sys.stderr)
+    old = signal.signal(signal.SIGTERM, _on_sigterm) if _main_thread() else None
+    try:
+        if study.serial and todo:
+            _warm_up([t[0] for t in todo])
+        from tqdm import tqdm
+        with tqdm(total=len(todo), desc=study.name, unit="case", file=sys.stderr) as bar:
+            for _, (record, arrays) in ex.map_unordered(run_spec, todo, _broken):
+                cs.save(record, arrays)
+                bar.update()
+                if record["status"] != "done":
+                    bar.write(f"{study.name}: case {record['key']} {record['status']}: "
+                              f"{record['error']}", file=sys.stderr)
+    finally:
+        if old is not None:
+            signal.signal(signal.SIGTERM, old)
+    meta.update(status="finished",
+                finished=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"))
+    write_json(out / "meta.json", meta)
+    return report_study(out), meta
+
+
+def _main_thread() -> bool:
+    import threading
+    return threading.current_thread() is threading.main_thread()
+
+
+def load_rows(meta: dict, store: CaseStore) -> pd.DataFrame:
+    """One row per case x output time, in the study's case order, with the study's tags."""
+    rows, missing = [], []
+    for case in meta["cases"]:
+        rec = store.load(case["key"])
+        if rec is None:
+            missing.append(case["key"])
+            continue
+        for r in rec["rows"]:
+            rows.append({"case": case["key"], "status": rec["status"], **case["tags"], **r})
+    if missing:
+        raise FileNotFoundError(f"{len(missing)} of {len(meta['cases'])} case records are missing "
+                                f"or corrupt in {store.root} (first: {missing[0]}); "
+                                "complete the study with --resume")
+    return pd.DataFrame(rows)
+
+
+def report_study(out: Path) -> list[str]:
+    """Rebuild ``runs.csv`` and every table and figure of the study in ``out`` from its records."""
+    from .studies import get_study
+    out = Path(out)
+    try:
+        import json
+        meta = json.loads((out / "meta.json").read_text())
+    except (OSError, ValueError) as exc:
+        raise FileNotFoundError(f"{out} holds no readable study meta.json ({exc})") from None
+    study = get_study(meta["study"])
+    store = CaseStore(out / meta["store"])
+    rows = load_rows(meta, store)
+    write_csv(out / "runs.csv", rows)
+    return ["runs.csv", *study.report(StudyData(meta=meta, out=out, rows=rows, store=store))]
