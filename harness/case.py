@@ -39,7 +39,7 @@ def _advance(method, t: float, progress) -> Fields:
     while method.step + chunk < target:
         method.advance_to((method.step + chunk) * method.disc.dt)
         progress(method.step)
-    f = _advance(method, t, tick)
+    f = method.advance_to(t)
     progress(method.step)
     return f
 

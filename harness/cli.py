@@ -160,8 +160,8 @@ def cmd_study(args) -> int:
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     except KeyboardInterrupt:
-        print(f"harness: interrupted; finished cases are stored, complete the study with "
-              f"--resume", file=sys.stderr)
+        print("harness: interrupted; finished cases are stored, complete the study with "
+              "--resume", file=sys.stderr)
         return EXIT_INTERRUPTED
     print(f"wrote {', '.join(str(out / f) for f in files)}")
     return 0

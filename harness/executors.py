@@ -65,7 +65,7 @@ class DaskExecutor:
 
     def __init__(self, jobs: int = 1, scheduler: str | None = None):
         try:
-            import distributed  # noqa: F401
+            import distributed  # noqa: F401  (present?)
         except ImportError:
             raise ValueError('--executor dask needs the dask extra: pip install ".[dask]"') from None
         self.jobs, self.scheduler = jobs, scheduler

@@ -9,6 +9,7 @@ two steps, from the stored records.
 from __future__ import annotations
 
 import datetime as _dt
+import hashlib
 import math
 import os
 import signal
@@ -19,7 +20,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from methods import Discretisation, get_method, resolve_discretisation
@@ -27,7 +27,8 @@ from problems import get_problem
 
 from .case import EPS_KEYS, base_row, run_case
 from .executors import get_executor, set_numba_threads, threads_per_worker
-from .provenance import git_commit, provenance, versions
+from .captures import CAPTURES
+from .provenance import provenance, versions
 from .records import write_csv, write_json
 from .store import CaseStore, case_key, relpath
 
@@ -86,38 +87,25 @@ class Study:
     serial: bool = False
 
 
-# -- field captures: arrays a study keeps beyond the error norms --------------------------
-def capture_snapshot(problem, disc: Discretisation, fields: dict) -> dict[str, np.ndarray]:
-    """rho' on the lattice (every ``stride``-th point, float32) and full-resolution profiles
-    of rho', p', u along the row of points nearest y = 0, at each output time."""
-    out: dict[str, np.ndarray] = {}
-    for i, t in enumerate(sorted(fields)):
-        f = fields[t]
-        out[f"t_{i}"] = np.array([f.t, f.step])
-        s = f.rho
-        spacing = disc.dx  # points sit near a lattice of this spacing (regular layouts)
-        ix = np.round((s.x - s.x.min()) / spacing).astype(np.int64)
-        iy = np.round((s.y - s.y.min()) / spacing).astype(np.int64)
-        grid = np.full((iy.max() + 1, ix.max() + 1), np.nan)
-        grid[iy, ix] = s.values
-        stride = max(1, int(math.ceil(max(grid.shape) / 300)))
-        out[f"map_{i}"] = grid[::stride, ::stride].astype(np.float32)
-        out[f"map_axes_{i}"] = np.array([s.x.min(), s.y.min(), spacing * stride])
-        for name in ("rho", "p", "u"):
-            smp = getattr(f, name)
-            row = np.abs(smp.y) <= np.min(np.abs(smp.y)) + 1e-9
-            order = np.argsort(smp.x[row])
-            out[f"{name}_x_{i}"] = smp.x[row][order]
-            out[f"{name}_y_{i}"] = smp.y[row][order]
-            out[f"{name}_{i}"] = smp.values[row][order]
-    return out
-
-
-CAPTURES: dict[str, Callable] = {"snapshot": capture_snapshot}
+#: the sources that determine a case's numbers; a change to any of them changes every key
+NUMERICAL_SOURCES = ("methods", "problems", "harness/case.py", "harness/errors.py",
+                     "harness/captures.py")
 
 
 def code_version() -> str:
-    return f"{versions().get('sph-acoustics-bench')}+{git_commit()}"
+    """Package version, a hash of the numerical sources and the numerical libraries' versions.
+
+    Deliberately not the git commit: a commit that touches only studies, reports or docs keeps
+    the stored cases valid (each record still names the commit that computed it)."""
+    root = Path(__file__).resolve().parents[1]
+    h = hashlib.sha256()
+    for name in NUMERICAL_SOURCES:
+        p = root / name
+        for f in sorted(p.rglob("*.py")) if p.is_dir() else [p]:
+            h.update(f.relative_to(root).as_posix().encode() + b"\0" + f.read_bytes() + b"\0")
+    v = versions()
+    libs = ",".join(f"{k}={v.get(k)}" for k in ("numpy", "numba", "scipy"))
+    return f"{v.get('sph-acoustics-bench')}+src.{h.hexdigest()[:12]}+{libs}"
 
 
 def _failed_rows(spec: dict, message: str) -> list[dict]:

@@ -6,7 +6,7 @@ import pandas as pd
 
 from .. import plots
 from ..study import Study, StudyData
-from ..tables import fmt_e, layout_label, loglog_slope, markdown, write_table
+from ..tables import layout_label, loglog_slope, markdown, write_table
 from .common import convergence_cases, dash, line_styles
 
 

@@ -1,0 +1,38 @@
+"""Field captures: arrays a study keeps beyond the error norms, stored beside the record."""
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from methods import Discretisation
+
+
+def capture_snapshot(problem, disc: Discretisation, fields: dict) -> dict[str, np.ndarray]:
+    """rho' on the lattice (every ``stride``-th point, float32) and full-resolution profiles
+    of rho', p', u along the row of points nearest y = 0, at each output time."""
+    out: dict[str, np.ndarray] = {}
+    for i, t in enumerate(sorted(fields)):
+        f = fields[t]
+        out[f"t_{i}"] = np.array([f.t, f.step])
+        s = f.rho
+        spacing = disc.dx  # points sit near a lattice of this spacing (regular layouts)
+        ix = np.round((s.x - s.x.min()) / spacing).astype(np.int64)
+        iy = np.round((s.y - s.y.min()) / spacing).astype(np.int64)
+        grid = np.full((iy.max() + 1, ix.max() + 1), np.nan)
+        grid[iy, ix] = s.values
+        stride = max(1, int(math.ceil(max(grid.shape) / 300)))
+        out[f"map_{i}"] = grid[::stride, ::stride].astype(np.float32)
+        out[f"map_axes_{i}"] = np.array([s.x.min(), s.y.min(), spacing * stride])
+        for name in ("rho", "p", "u"):
+            smp = getattr(f, name)
+            row = np.abs(smp.y) <= np.min(np.abs(smp.y)) + 1e-9
+            order = np.argsort(smp.x[row])
+            out[f"{name}_x_{i}"] = smp.x[row][order]
+            out[f"{name}_y_{i}"] = smp.y[row][order]
+            out[f"{name}_{i}"] = smp.values[row][order]
+    return out
+
+
+CAPTURES: dict[str, Callable] = {"snapshot": capture_snapshot}
