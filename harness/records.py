@@ -50,5 +50,6 @@ def write_json(path: Path, obj) -> None:
 
 def write_csv(path: Path, rows: list[dict] | pd.DataFrame) -> pd.DataFrame:
     df = rows if isinstance(rows, pd.DataFrame) else pd.DataFrame(rows)
-    atomic_write_text(path, df.to_csv(index=False, float_format="%.10g"))
+    # shortest repr that round-trips: the CSV holds the exact float64 values
+    atomic_write_text(path, df.to_csv(index=False))
     return df

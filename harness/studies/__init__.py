@@ -1,9 +1,10 @@
 """Registry of studies (SPEC §8): name -> :class:`harness.study.Study`."""
 from __future__ import annotations
 
-from . import convergence, cputime, snapshots, table9
+from . import convergence, cputime, snapshots, sweeps, table9, taguchi
 
-STUDIES = {s.name: s for s in (table9.STUDY, convergence.STUDY, cputime.STUDY, snapshots.STUDY)}
+STUDIES = {s.name: s for s in (table9.STUDY, convergence.STUDY, cputime.STUDY, snapshots.STUDY,
+                                taguchi.STUDY, sweeps.CFL, sweeps.RATIO, sweeps.DX)}
 
 
 def get_study(name: str):

@@ -1,8 +1,10 @@
 """cputime: wall and CPU seconds by phase (set-up, neighbour search, stepping) against dx and N
 for every method x layout, with the fitted exponent p of time ~ N^p (SPEC §8).
 
-The cases are those of the convergence study, run serially in one process with the JIT warm,
-never inside a parallel sweep; a stored record from a parallel run is not reused for timing.
+The cases span the convergence study's methods, layouts and dx range (more levels, up to the
+first output time t0 = 0.02 s, which halves the cost; time per step does not depend on t). They
+run serially in one process with the JIT warm, never inside a parallel sweep; a stored record
+from a parallel run is not reused for timing.
 """
 from __future__ import annotations
 
@@ -12,9 +14,27 @@ import pandas as pd
 from .. import plots
 from ..study import Study, StudyData
 from ..tables import layout_label, loglog_slope, markdown, write_table
-from .common import convergence_cases, dash, line_styles
+from ..study import CaseSpec
+from .common import METHODS, dash, gaussian_case, layouts_for, line_styles
 
 PHASES = ("setup", "neighbour", "step")
+T0 = 0.02
+
+
+def cases(quick: bool) -> list[CaseSpec]:
+    if quick:
+        levels = {"sph": (0.4, 0.32, 0.24), "csph": (0.4, 0.32, 0.24), "fdtd": (0.24, 0.12, 0.06)}
+    else:
+        levels = {"sph": (0.32, 0.24, 0.16, 0.12, 0.08, 0.06),
+                  "csph": (0.32, 0.24, 0.16, 0.12, 0.08, 0.06),
+                  "fdtd": (0.24, 0.12, 0.06, 0.03, 0.02)}
+    out = []
+    for m in METHODS:
+        for d in layouts_for(m):
+            for dx in levels[m]:
+                c = gaussian_case(m, dx, d)
+                out.append(CaseSpec(c.problem, c.method, c.disc, (T0,)))
+    return out
 
 
 def timing_table(rows: pd.DataFrame) -> pd.DataFrame:
@@ -99,4 +119,4 @@ def _figure(tt: pd.DataFrame, ex: pd.DataFrame, path) -> list[str]:
 
 
 STUDY = Study("cputime", "seconds by phase against dx and N, every method x layout",
-              convergence_cases, report, serial=True)
+              cases, report, serial=True)
