@@ -4,10 +4,16 @@ from __future__ import annotations
 import argparse
 import datetime as _dt
 import math
+import os
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from methods import METHODS, Discretisation, get_method, resolve_discretisation
+from methods.csph import CORRECTIONS
+from methods.kernels import KERNELS
+from methods.sph import CONTINUITY_FORMS
 from problems import PROBLEMS, Problem, get_problem
 
 from . import anova, dispersion, plots
@@ -51,6 +57,59 @@ def plan_times(problem: Problem, t_end: float | None, times: list[float] | None)
     return sorted(set(out + [t_end]))
 
 
+#: the top of the sweep-cfl study's range (SPEC §8): sph ran stably on the plane wave up to
+#: here; beyond it nothing of ours vouches for a run (free edges diverge below the lattice bound
+#: of `harness dispersion`), so sph and csph warn and need --force
+SWEEP_CFL_MAX = 0.92
+#: refuse runs whose estimated peak memory exceeds this fraction of the available memory
+MEMORY_FRACTION = 0.8
+
+
+def available_memory() -> int:
+    """MemAvailable from /proc/meminfo (bytes); physical memory elsewhere."""
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+
+
+def check_resources(problem: Problem, names: list[str], disc: Discretisation) -> None:
+    """Refuse a run that would not fit in memory, or whose lattice misses the error region."""
+    for m in names:
+        cls = get_method(m)
+        n = cls.point_count(problem, disc)
+        need, have = cls.memory_estimate(problem, disc), available_memory()
+        if need > MEMORY_FRACTION * have:
+            raise UsageError(f"{m} at dx = {disc.dx:g} needs about {need / 2**30:.3g} GiB of memory "
+                             f"({n:.3g} points); {have / 2**30:.3g} GiB are available (limit "
+                             f"{MEMORY_FRACTION:.0%} of that): use a larger --dx")
+    xs, ys = problem.domain.lattice(disc.dx)
+    inside = problem.error_region(*np.meshgrid(xs, ys, indexing="ij")).sum()
+    if xs.size < 3 or ys.size < 3 or inside == 0:
+        raise UsageError(f"--dx {disc.dx:g} is too coarse for {problem.name}: the lattice has "
+                         f"{xs.size} x {ys.size} points, {inside} in the error region")
+
+
+def courant_warnings(problem: Problem, names: list[str], disc: Discretisation,
+                     force: bool) -> dict[str, str]:
+    """Methods without a hard limit above the studied Courant range: refuse, or with --force
+    warn and return the warning for the run record."""
+    c = disc.cfl(problem.medium.c0)
+    out = {}
+    for m in names:
+        if get_method(m).cfl_limit(disc) is None and c > SWEEP_CFL_MAX:
+            out[m] = (f"{m}: Courant number C = {c:.4g} is above {SWEEP_CFL_MAX}, the top of the "
+                      "sweep-cfl study's stable range; it may diverge")
+    if out and not force:
+        raise UsageError("; ".join(out.values()) + ". Rerun with --force to proceed")
+    for w in out.values():
+        print(f"harness: warning: {w}", file=sys.stderr)
+    return out
+
+
 def build_case(args) -> tuple[Problem, list[str], Discretisation, list[float]]:
     """Validate every argument and build the case, before any work is done."""
     if args.problem not in PROBLEMS:
@@ -68,6 +127,10 @@ def build_case(args) -> tuple[Problem, list[str], Discretisation, list[float]]:
         raise UsageError("give --dt or --cfl, not both")
     if not (0.0 <= args.delta < 0.5) or not math.isfinite(args.delta):
         raise UsageError(f"--delta must lie in [0, 0.5), got {args.delta}")
+    for opt, value, valid in (("kernel", args.kernel, KERNELS), ("continuity", args.continuity,
+                              CONTINUITY_FORMS), ("correction", args.correction, CORRECTIONS)):
+        if value not in valid:
+            raise UsageError(f"unknown --{opt} {value!r}; valid choices: {', '.join(valid)}")
     problem = get_problem(args.problem)
     layout = args.layout or ("perturbed" if args.delta > 0 else "regular")
     if layout == "perturbed" and args.delta == 0:
@@ -78,11 +141,15 @@ def build_case(args) -> tuple[Problem, list[str], Discretisation, list[float]]:
                                   seed=args.seed, kernel=args.kernel, continuity=args.continuity,
                                   correction=args.correction)
     times = plan_times(problem, args.t_end, args.times)
+    if not math.isfinite(disc.dt) or not math.isfinite(disc.h) or disc.dt <= 0 or disc.h <= 0:
+        raise UsageError(f"the resolved discretisation is not usable: h = {disc.h!r}, "
+                         f"dt = {disc.dt!r}")
     for m in names:
         try:
             get_method(m).check(problem, disc)
         except ValueError as exc:
             raise UsageError(str(exc)) from None
+    check_resources(problem, names, disc)
     return problem, names, disc, times
 
 
@@ -99,12 +166,15 @@ def _summary(rows: list[dict]) -> str:
 
 
 def execute(problem: Problem, names: list[str], disc: Discretisation, times: list[float],
-            out: Path, stem: str = "runs", maps: bool = True) -> tuple[list[dict], bool]:
+            out: Path, stem: str = "runs", maps: bool = True,
+            warnings: dict[str, str] | None = None) -> tuple[list[dict], bool]:
     """Run every method on one case; write ``<stem>.csv``, meta JSON and figures into out."""
     prov = provenance()  # the code as it is when the run starts
     rows, fields, failed = [], {}, False
     for name in names:
         res = run_case(problem, name, disc, times, progress=True)
+        for r in res.records:
+            r["warning"] = (warnings or {}).get(name, "")
         rows.extend(res.records)
         failed |= any(r["diverged"] for r in res.records)
         if res.fields:
@@ -132,9 +202,10 @@ def execute(problem: Problem, names: list[str], disc: Discretisation, times: lis
 
 def cmd_run(args) -> int:
     problem, names, disc, times = build_case(args)
+    warnings = courant_warnings(problem, names, disc, args.force)
     out = Path(args.out) if args.out else Path("results/runs") / _dt.datetime.now().strftime(
         f"%Y%m%d-%H%M%S-{problem.name}")
-    _, failed = execute(problem, names, disc, times, out)
+    _, failed = execute(problem, names, disc, times, out, warnings=warnings)
     return EXIT_DIVERGED if failed else 0
 
 
@@ -208,6 +279,8 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument("--correction", default="gradient",
                      help="csph: which corrected operator is exact, gradient or divergence")
     run.add_argument("--out", help="output folder (default: results/runs/<timestamp>-<problem>)")
+    run.add_argument("--force", action="store_true",
+                     help=f"run sph/csph above C = {SWEEP_CFL_MAX} (recorded as a warning)")
     run.set_defaults(func=cmd_run)
     val = sub.add_parser("validate", help="the published plane-wave validation case (sph)")
     val.add_argument("--out", default="results/validation")

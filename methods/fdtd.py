@@ -37,6 +37,9 @@ class FDTD(Method):
     name = "fdtd"
     layouts = ("regular",)
 
+    #: p, u, v, their coordinate meshes and the exact-solution temporaries of the set-up
+    bytes_per_point = 8.0 * 20
+
     @classmethod
     def cfl_limit(cls, disc: Discretisation) -> float:
         """[S19]: ``c0 dt sqrt(2)/dx <= 1`` on square cells."""

@@ -5,6 +5,8 @@ numba (:mod:`methods.sph_ops`). Corrective SPH reuses all of it and overrides th
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -84,6 +86,14 @@ class SPH(Method):
     layouts = ("regular", "perturbed")
     #: skin of the neighbour list in units of dx [S11]
     skin_factor = 0.05
+    #: float64 arrays per particle at the set-up peak (state, rates, layout and exact-solution
+    #: temporaries), and int32 neighbour entries counted twice (the CSR list and its build)
+    arrays_per_particle = 28
+
+    @classmethod
+    def bytes_per_point_for(cls, disc: Discretisation) -> float:
+        radius = get_kernel(disc.kernel).support * (disc.h / disc.dx) + cls.skin_factor
+        return 8.0 * cls.arrays_per_particle + 2 * 4.0 * math.pi * (radius + 0.5) ** 2
 
     @classmethod
     def check(cls, problem: Problem, disc: Discretisation) -> None:
