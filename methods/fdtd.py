@@ -38,7 +38,8 @@ class FDTD(Method):
     layouts = ("regular",)
 
     #: p, u, v, their coordinate meshes and the exact-solution temporaries of the set-up
-    bytes_per_point = 8.0 * 20
+    #: (122 B/cell measured as peak RSS, dx 0.08 vs 0.24)
+    bytes_per_point = 8.0 * 16
 
     @classmethod
     def cfl_limit(cls, disc: Discretisation) -> float:
