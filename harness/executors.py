@@ -52,8 +52,10 @@ class LocalExecutor:
                         yield i, fut.result()
                     except BrokenProcessPool as exc:  # a worker died (killed, out of memory)
                         yield i, on_broken(items[i], exc)
-            except BaseException:
+            except BaseException:  # Ctrl-C / SIGTERM: stop now, finished cases are stored
                 pool.shutdown(wait=False, cancel_futures=True)
+                for proc in list(getattr(pool, "_processes", {}).values()):
+                    proc.terminate()  # a running case would otherwise hold the exit for minutes
                 raise
 
 
