@@ -1,8 +1,9 @@
 """cputime: wall and CPU seconds by phase (set-up, neighbour search, stepping) against dx and N
 for every method x layout, with the fitted exponent p of time ~ N^p (SPEC §8).
 
-The cases span the convergence study's methods, layouts and dx range (more levels, up to the
-first output time t0 = 0.02 s, which halves the cost; time per step does not depend on t). They
+The cases span the convergence study's methods and layouts, sph and csph from 1e4 to 1.6e5
+particles (dx 0.32-0.08), fdtd from 1.8e4 to 2.6e6 cells (dx 0.24-0.02), up to the first output
+time t0 = 0.02 s (time per step does not depend on t). They
 run serially in one process with the JIT warm, never inside a parallel sweep; a stored record
 from a parallel run is not reused for timing.
 """
@@ -25,8 +26,8 @@ def cases(quick: bool) -> list[CaseSpec]:
     if quick:
         levels = {"sph": (0.4, 0.32, 0.24), "csph": (0.4, 0.32, 0.24), "fdtd": (0.24, 0.12, 0.06)}
     else:
-        levels = {"sph": (0.32, 0.24, 0.16, 0.12, 0.08, 0.06),
-                  "csph": (0.32, 0.24, 0.16, 0.12, 0.08, 0.06),
+        levels = {"sph": (0.32, 0.24, 0.16, 0.12, 0.08),
+                  "csph": (0.32, 0.24, 0.16, 0.12, 0.08),
                   "fdtd": (0.24, 0.12, 0.06, 0.03, 0.02)}
     out = []
     for m in METHODS:
