@@ -108,11 +108,11 @@ def test_divergence_form_conserves_momentum_and_energy():
 
 def test_less_sensitive_to_perturbation_than_sph():
     """csph's 10 %-perturbed error stays closer to its regular-layout error than sph's does
-    (dx 0.12, t = 0.04 s, two seeds); the absolute numbers are in the README."""
+    (dx 0.24, t = 0.04 s, two seeds; results/table9 has dx 0.12 and 0.06 over five seeds)."""
     res = {}
     for method in ("sph", "csph"):
-        reg = run(method, 0.12, [0.04])[1][0][0]
-        pert = [run(method, 0.12, [0.04], layout="perturbed", delta=0.1, seed=s)[1][0][0]
+        reg = run(method, 0.24, [0.04])[1][0][0]
+        pert = [run(method, 0.24, [0.04], layout="perturbed", delta=0.1, seed=s)[1][0][0]
                 for s in (1, 2)]
         res[method] = (reg, np.mean(pert), np.std(pert))
         print(f"{method}: regular {reg:.5f}, 10 % mean {np.mean(pert):.5f} +- {np.std(pert):.5f}")

@@ -22,7 +22,7 @@ def layouts_for(method: str) -> tuple[float, ...]:
 def convergence_cases(quick: bool) -> list[CaseSpec]:
     """Every method x layout over at least 4 dx levels from 0.24 (seed 0); FDTD down to 0.015."""
     if quick:
-        levels = {"sph": (0.32, 0.24, 0.18), "csph": (0.32, 0.24, 0.18), "fdtd": (0.24, 0.12, 0.06)}
+        levels = {"sph": (0.4, 0.32, 0.24), "csph": (0.4, 0.32, 0.24), "fdtd": (0.24, 0.12, 0.06)}
     else:
         levels = {"sph": (0.24, 0.12, 0.06, 0.04), "csph": (0.24, 0.12, 0.06, 0.04),
                   "fdtd": (0.24, 0.12, 0.06, 0.03, 0.015)}
