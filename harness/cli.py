@@ -4,7 +4,6 @@ from __future__ import annotations
 import argparse
 import datetime as _dt
 import math
-import os
 import sys
 from pathlib import Path
 
@@ -19,6 +18,7 @@ from problems import PROBLEMS, Problem, get_problem
 from . import anova, dispersion, plots
 from .case import run_case
 from .provenance import provenance
+from .resources import available_memory, memory_estimate, point_count
 from .records import write_csv, write_json
 
 EXIT_USAGE = 2      # bad input, refused before any work
@@ -65,23 +65,11 @@ SWEEP_CFL_MAX = 0.92
 MEMORY_FRACTION = 0.8
 
 
-def available_memory() -> int:
-    """MemAvailable from /proc/meminfo (bytes); physical memory elsewhere."""
-    try:
-        for line in Path("/proc/meminfo").read_text().splitlines():
-            if line.startswith("MemAvailable:"):
-                return int(line.split()[1]) * 1024
-    except OSError:
-        pass
-    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-
-
 def check_resources(problem: Problem, names: list[str], disc: Discretisation) -> None:
     """Refuse a run that would not fit in memory, or whose lattice misses the error region."""
     for m in names:
-        cls = get_method(m)
-        n = cls.point_count(problem, disc)
-        need, have = cls.memory_estimate(problem, disc), available_memory()
+        n = point_count(problem, disc)
+        need, have = memory_estimate(m, problem, disc), available_memory()
         if need > MEMORY_FRACTION * have:
             raise UsageError(f"{m} at dx = {disc.dx:g} needs about {need / 2**30:.3g} GiB of memory "
                              f"({n:.3g} points); {have / 2**30:.3g} GiB are available (limit "

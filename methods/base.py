@@ -173,27 +173,6 @@ class Method(ABC):
         Returns an array of shape ``(2,) + kx.shape``."""
         raise NotImplementedError(f"{cls.name} has no dispersion analysis")
 
-    #: resident bytes per point of the method's arrays at their peak (set-up included)
-    bytes_per_point: float = 200.0
-
-    @classmethod
-    def point_count(cls, problem: Problem, disc: Discretisation) -> int:
-        """Points (particles or cells) on the problem's lattice, computed without allocating."""
-        d, eps = problem.domain, 1e-9 * disc.dx
-        nx = math.floor((d.xmax + eps) / disc.dx) - math.ceil((d.xmin - eps) / disc.dx) + 1
-        ny = math.floor((d.ymax + eps) / disc.dx) - math.ceil((d.ymin - eps) / disc.dx) + 1
-        return max(0, nx) * max(0, ny)
-
-    @classmethod
-    def memory_estimate(cls, problem: Problem, disc: Discretisation) -> int:
-        """Bytes the run will hold at its peak (an estimate, made before any allocation)."""
-        need = cls.point_count(problem, disc) * cls.bytes_per_point_for(disc)
-        return int(need) if math.isfinite(need) else 2**62
-
-    @classmethod
-    def bytes_per_point_for(cls, disc: Discretisation) -> float:
-        return cls.bytes_per_point
-
     def steps_for(self, t: float) -> int:
         """Number of steps that reaches time t (nearest integer multiple of dt)."""
         return int(round(t / self.disc.dt))

@@ -48,7 +48,6 @@ class CSPH(SPH):
     """Corrective SPH: one corrected operator [S14] or [S15] and its adjoint (stable)."""
 
     name = "csph"
-    arrays_per_particle = 18  # sph's and the correction matrices L_i (235 B/particle measured)
     #: relative determinant ``det M / (tr M / 2)^2`` below which M_i counts as singular
     min_rel_det = 1e-3
 

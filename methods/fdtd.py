@@ -37,10 +37,6 @@ class FDTD(Method):
     name = "fdtd"
     layouts = ("regular",)
 
-    #: p, u, v, their coordinate meshes and the exact-solution temporaries of the set-up
-    #: (122 B/cell measured as peak RSS, dx 0.08 vs 0.24)
-    bytes_per_point = 8.0 * 16
-
     @classmethod
     def cfl_limit(cls, disc: Discretisation) -> float:
         """[S19]: ``c0 dt sqrt(2)/dx <= 1`` on square cells."""

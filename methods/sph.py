@@ -5,8 +5,6 @@ numba (:mod:`methods.sph_ops`). Corrective SPH reuses all of it and overrides th
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -86,14 +84,6 @@ class SPH(Method):
     layouts = ("regular", "perturbed")
     #: skin of the neighbour list in units of dx [S11]
     skin_factor = 0.05
-    #: float64 arrays per particle at the peak, besides the int32 neighbour list; with it,
-    #: 260 B/particle at h/dx 1.44 against 210 B measured (peak RSS, dx 0.08 vs 0.24)
-    arrays_per_particle = 14
-
-    @classmethod
-    def bytes_per_point_for(cls, disc: Discretisation) -> float:
-        radius = get_kernel(disc.kernel).support * (disc.h / disc.dx) + cls.skin_factor
-        return 8.0 * cls.arrays_per_particle + 4.0 * math.pi * (radius + 0.5) ** 2
 
     @classmethod
     def check(cls, problem: Problem, disc: Discretisation) -> None:
