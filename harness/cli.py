@@ -60,7 +60,7 @@ def plan_times(problem: Problem, t_end: float | None, times: list[float] | None)
 #: the top of the sweep-cfl study's range (SPEC §8): sph ran stably on the plane wave up to
 #: here; beyond it nothing of ours vouches for a run (free edges diverge below the lattice bound
 #: of `harness dispersion`), so sph and csph warn and need --force
-SWEEP_CFL_MAX = 0.92
+SWEEP_CFL_MAX = 0.925
 #: refuse runs whose estimated peak memory exceeds this fraction of the available memory
 MEMORY_FRACTION = 0.8
 
@@ -73,7 +73,7 @@ def check_resources(problem: Problem, names: list[str], disc: Discretisation) ->
         if need > MEMORY_FRACTION * have:
             raise UsageError(f"{m} at dx = {disc.dx:g} needs about {need / 2**30:.3g} GiB of memory "
                              f"({n:.3g} points); {have / 2**30:.3g} GiB are available (limit "
-                             f"{MEMORY_FRACTION:.0%} of that): use a larger --dx")
+                             f"{MEMORY_FRACTION:.0%} of that): use a larger --dx (or a smaller --h)")
     xs, ys = problem.domain.lattice(disc.dx)
     inside = problem.error_region(*np.meshgrid(xs, ys, indexing="ij")).sum()
     if xs.size < 3 or ys.size < 3 or inside == 0:

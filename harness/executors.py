@@ -66,10 +66,9 @@ class DaskExecutor:
     name = "dask"
 
     def __init__(self, jobs: int = 1, scheduler: str | None = None):
-        try:
-            import distributed  # noqa: F401  (present?)
-        except ImportError:
-            raise ValueError('--executor dask needs the dask extra: pip install ".[dask]"') from None
+        import importlib.util
+        if importlib.util.find_spec("distributed") is None:
+            raise ValueError('--executor dask needs the dask extra: pip install ".[dask]"')
         self.jobs, self.scheduler = jobs, scheduler
 
     def map_unordered(self, fn: Callable, items: Sequence, on_broken: Callable

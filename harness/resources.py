@@ -31,6 +31,8 @@ def _sph_bytes(arrays: int) -> Callable[[Discretisation], float]:
     """float64 arrays per particle plus the int32 neighbour list (support + skin, in dx)."""
     def per_point(disc: Discretisation) -> float:
         radius = get_kernel(disc.kernel).support * (disc.h / disc.dx) + SPH.skin_factor
+        if not radius < 1e100:  # absurd h: no finite answer, and refused as too big
+            return math.inf
         return 8.0 * arrays + 4.0 * math.pi * (radius + 0.5) ** 2
     return per_point
 

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import json
-import os
 import signal
 import subprocess
 import sys
@@ -135,8 +134,9 @@ def test_interrupted_study_keeps_finished_cases_and_resumes(sig, tmp_path):
     out = tmp_path / "st"
     cmd = [sys.executable, "-c", "import sys; from harness.cli import main; sys.exit(main())",
            "study", "sweep-dx", "--quick", "--out", str(out)]
+    # a shell starts background jobs with SIGINT ignored; give the study the terminal's default
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
+                            text=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.time() + 240
     while time.time() < deadline and len(list((out / "cases").glob("*.json"))) < 2:
         time.sleep(0.1)

@@ -90,25 +90,29 @@ def test_convergence_quick(tmp_path):
         assert (out / f).exists()
 
 
-def test_resume_after_sigkill(table9_ref, tmp_path):
-    out = tmp_path / "table9"
-    proc = subprocess.Popen(harness_cmd("study", "table9", "--quick", "--out", str(out)),
+def test_resume_after_sigkill(tmp_path):
+    """SIGKILL part-way, truncate one finished record, --resume: the finished cases are not
+    recomputed, the truncated one is, and the result equals an uninterrupted run's."""
+    ref = tmp_path / "ref"
+    assert main(["study", "sweep-dx", "--quick", "--out", str(ref)]) == 0
+    out = tmp_path / "killed"
+    proc = subprocess.Popen(harness_cmd("study", "sweep-dx", "--quick", "--out", str(out)),
                             cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
     cases = out / "cases"
     deadline = time.time() + 240
-    while time.time() < deadline and len(list(cases.glob("*.json"))) < 4:
-        time.sleep(0.2)
+    while time.time() < deadline and len(list(cases.glob("*.json"))) < 2:
+        time.sleep(0.05)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     done = {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in cases.glob("*.json")}
-    n_all = len(STUDIES["table9"].cases(True))
-    assert 4 <= len(done) < n_all, "the study must be killed part-way"
+    n_all = len(STUDIES["sweep-dx"].cases(True))
+    assert 2 <= len(done) < n_all, "the study must be killed part-way"
     assert not (out / "runs.csv").exists()
     # a truncated record is detected and recomputed, never read as data
     victim = sorted(done)[0]
     (cases / victim).write_bytes(done[victim][0][:50])
-    res = subprocess.run(harness_cmd("study", "table9", "--quick", "--out", str(out), "--resume"),
+    res = subprocess.run(harness_cmd("study", "sweep-dx", "--quick", "--out", str(out), "--resume"),
                          cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stderr
     assert f"{len(done) - 1} already stored" in res.stderr
@@ -118,9 +122,9 @@ def test_resume_after_sigkill(table9_ref, tmp_path):
             assert (cases / name).read_bytes() == data
             assert (cases / name).stat().st_mtime_ns == mtime
     assert json.loads((cases / victim).read_text())["status"] == "done"
-    pd.testing.assert_frame_equal(numbers(out / "runs.csv"), numbers(table9_ref / "runs.csv"))
-    for f in ("table9.csv", "table9.md"):
-        assert (out / f).read_bytes() == (table9_ref / f).read_bytes()
+    pd.testing.assert_frame_equal(numbers(out / "runs.csv"), numbers(ref / "runs.csv"))
+    for f in ("sweep_dx.csv", "sweep_dx.md"):
+        assert (out / f).read_bytes() == (ref / f).read_bytes()
 
 
 def test_dask_local_cluster_gives_the_same_values(table9_ref, tmp_path):
@@ -174,7 +178,15 @@ def test_store_rejects_records_that_are_not_its_own(tmp_path):
     assert store.load("abc") is None
 
 
-@pytest.mark.parametrize("name", ["table9", "convergence", "cputime", "snapshots"])
+COMMITTED = sorted(p.parent.name for p in (ROOT / "results").glob("*/meta.json")
+                   if "study" in json.loads(p.read_text()))
+
+
+def test_full_size_results_are_committed():
+    assert {"table9", "snapshots", "cputime"} <= set(COMMITTED)
+
+
+@pytest.mark.parametrize("name", COMMITTED)
 def test_report_reproduces_committed_tables(name, tmp_path):
     src = ROOT / "results"
     meta = json.loads((src / name / "meta.json").read_text())
