@@ -139,21 +139,23 @@ def run_spec(task: tuple) -> tuple[dict, dict | None]:
     except Exception as exc:  # recorded, and the study carries on
         status, error, tb = "failed", f"{type(exc).__name__}: {exc}", traceback.format_exc()
         rows = _failed_rows(spec, error)
-    record = {"format": 1, "key": key, "code_version": code, "spec": spec, "status": status,
-              "error": error, "traceback": tb, "rows": rows, "provenance": provenance(),
-              "worker": {"pid": os.getpid(), "numba_threads": numba.get_num_threads(), **context},
-              "elapsed_s": time.perf_counter() - w0,
-              "finished": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")}
-    return record, arrays
+    worker = {"pid": os.getpid(), "numba_threads": numba.get_num_threads(), **context}
+    return _record(task, status, error, tb, rows, worker, time.perf_counter() - w0), arrays
+
+
+def _record(task: tuple, status: str, error: str, tb: str, rows: list[dict], worker: dict,
+            elapsed: float) -> dict:
+    spec, key, code, _ = task
+    return {"format": 1, "key": key, "code_version": code, "spec": spec, "status": status,
+            "error": error, "traceback": tb, "rows": rows, "provenance": provenance(),
+            "worker": worker, "elapsed_s": elapsed,
+            "finished": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")}
 
 
 def _broken(task: tuple, exc: BaseException) -> tuple[dict, None]:
-    spec, key, code, context = task
+    """The record of a case whose worker died (killed, out of memory)."""
     msg = f"worker lost: {type(exc).__name__}: {exc}"
-    return ({"format": 1, "key": key, "code_version": code, "spec": spec, "status": "failed",
-             "error": msg, "traceback": "", "rows": _failed_rows(spec, msg),
-             "provenance": provenance(), "worker": context, "elapsed_s": math.nan,
-             "finished": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")}, None)
+    return _record(task, "failed", msg, "", _failed_rows(task[0], msg), task[3], math.nan), None
 
 
 class _Terminated(KeyboardInterrupt):
