@@ -67,9 +67,9 @@ MEMORY_FRACTION = 0.8
 
 def check_resources(problem: Problem, names: list[str], disc: Discretisation) -> None:
     """Refuse a run that would not fit in memory, or whose lattice misses the error region."""
+    n, have = point_count(problem, disc), available_memory()
     for m in names:
-        n = point_count(problem, disc)
-        need, have = memory_estimate(m, problem, disc), available_memory()
+        need = memory_estimate(m, problem, disc)
         if need > MEMORY_FRACTION * have:
             raise UsageError(f"{m} at dx = {disc.dx:g} needs about {need / 2**30:.3g} GiB of memory "
                              f"({n:.3g} points); {have / 2**30:.3g} GiB are available (limit "

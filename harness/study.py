@@ -245,7 +245,8 @@ def _main_thread() -> bool:
 
 
 def load_rows(meta: dict, store: CaseStore) -> pd.DataFrame:
-    """One row per case x output time, in the study's case order, with the study's tags."""
+    """One row per case x output time, in the study's case order, with the study's tags and
+    how the case ran (numba threads, cases running at once), which timing comparisons need."""
     rows, missing = [], []
     for case in meta["cases"]:
         rec = store.load(case["key"])
@@ -253,7 +254,9 @@ def load_rows(meta: dict, store: CaseStore) -> pd.DataFrame:
             missing.append(case["key"])
             continue
         for r in rec["rows"]:
-            rows.append({"case": case["key"], "status": rec["status"], **case["tags"], **r})
+            rows.append({"case": case["key"], "status": rec["status"], **case["tags"], **r,
+                         "numba_threads": rec["worker"].get("numba_threads"),
+                         "concurrency": rec["worker"].get("concurrency")})
     if missing:
         raise FileNotFoundError(f"{len(missing)} of {len(meta['cases'])} case records are missing "
                                 f"or corrupt in {store.root} (first: {missing[0]}); "

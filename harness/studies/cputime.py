@@ -72,14 +72,7 @@ def exponents(tt: pd.DataFrame) -> pd.DataFrame:
 
 
 def report(data: StudyData) -> list[str]:
-    rows = data.rows.copy()
-    threads = []
-    for key in rows["case"].unique():
-        rec = data.store.load(key)
-        threads.append((key, rec["worker"].get("numba_threads"), rec["worker"].get("concurrency")))
-    th = pd.DataFrame(threads, columns=["case", "numba_threads", "concurrency"])
-    rows = rows.merge(th, on="case", how="left")
-    tt = timing_table(rows)
+    tt = timing_table(data.rows)
     lines = [[x.method, x.layout_label, f"{x.dx:g}", x.n_points, x.steps, f"{x.wall_setup_s:.3f}",
               f"{x.wall_neighbour_s:.3f}", f"{x.wall_step_s:.3f}", f"{x.s_per_step * 1e3:.3f}",
               f"{x.point_updates_per_s:.3e}"] for x in tt.itertuples()]

@@ -54,7 +54,7 @@ def _rows(data: StudyData, x: str) -> pd.DataFrame:
     return r
 
 
-def _plot(r: pd.DataFrame, x: str, xlabel: str, title: str, path, extra=None) -> list[str]:
+def _plot(r: pd.DataFrame, x: str, xlabel: str, title: str, extra=None):
     plt = plots._pyplot()
     fig, ax = plt.subplots(figsize=(7, 4.2))
     ok = ~r.diverged_run
@@ -86,7 +86,7 @@ def report_cfl(data: StudyData) -> list[str]:
     md += (f"\nLargest stable C: {last:.3f}; smallest divergent C: "
            f"{'none' if math.isnan(first_bad) else f'{first_bad:.3f}'}.\n")
     files = write_table(data.out, "sweep_cfl", tidy, md, "sweep-cfl: eps_pre against C")
-    fig, ax = _plot(r, "cfl", "Courant number C = c0 dt / dx", f"sweep-cfl (dx {r.dx.iloc[0]:g}, h {r.h.iloc[0]:g})", None,
+    fig, ax = _plot(r, "cfl", "Courant number C = c0 dt / dx", f"sweep-cfl (dx {r.dx.iloc[0]:g}, h {r.h.iloc[0]:g})",
                     lambda ax: ax.plot(r.cfl, r.eps_pre_ma4, "-", label="4-point moving average"))
     ax.legend(fontsize=8)
     return files + [p.name for p in plots.save(fig, data.out / "sweep_cfl", ("png", "svg"))]
@@ -111,7 +111,7 @@ def report_ratio(data: StudyData) -> list[str]:
         ax2 = ax.twinx()
         ax2.plot(r.h_ratio, r.mean_neighbours, "k:", lw=1)
         ax2.set_ylabel("mean neighbour count (dotted)")
-    fig, ax = _plot(r, "h_ratio", "h / dx", f"sweep-ratio (dx {r.dx.iloc[0]:g}, C 0.35)", None, twin)
+    fig, ax = _plot(r, "h_ratio", "h / dx", f"sweep-ratio (dx {r.dx.iloc[0]:g}, C 0.35)", twin)
     ax.legend(fontsize=8)
     return files + [p.name for p in plots.save(fig, data.out / "sweep_ratio", ("png", "svg"))]
 
@@ -135,7 +135,7 @@ def report_dx(data: StudyData) -> list[str]:
                    for x in r.itertuples()])
     md += f"\nStraight-line fit: eps_pre = {a:.4e} + {b:.4e} dx (R^2 = {r2:.4f}).\n"
     files = write_table(data.out, "sweep_dx", tidy, md, "sweep-dx: eps_pre against dx")
-    fig, ax = _plot(r, "dx", "dx (m)", "sweep-dx (h/dx 1.5, C 0.35)", None,
+    fig, ax = _plot(r, "dx", "dx (m)", "sweep-dx (h/dx 1.5, C 0.35)",
                     lambda ax: ax.plot(r.dx, r.eps_pre_fit, "-",
                                        label=f"fit {a:.3g} + {b:.3g} dx, R^2 {r2:.3f}"))
     ax.set_yscale("linear")
