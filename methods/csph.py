@@ -83,14 +83,16 @@ class CSPH(SPH):
             csph_ops.correction_matrices(self.x, self.y, self.vol, nl.offsets, nl.nbrs, kid,
                                          d.h, self.min_rel_det, self.L, self.use)
             csph_ops.acceleration_adjoint(self.x, self.y, self.pterm, self.mass, nl.offsets,
-                                          nl.nbrs, kid, d.h, self.L, self.ax, self.ay)
+                                          nl.nbrs, kid, d.h, self.L, self._active, self.ax,
+                                          self.ay)
 
     def _continuity(self) -> None:
         d, med = self.disc, self.problem.medium
         rate = (csph_ops.continuity_adjoint if d.correction == "gradient"
                 else csph_ops.continuity_rate)
         rate(self.x, self.y, self.u, self.v, self.rho, self.vol, self.nl.offsets, self.nl.nbrs,
-             self.kernel.kid, d.h, med.rho0, d.continuity == "rho", self.L, self.drho)
+             self.kernel.kid, d.h, med.rho0, d.continuity == "rho", self.L, self._active,
+             self.drho)
 
     def advance_to(self, t: float):
         if self.step == 0:

@@ -82,15 +82,16 @@ def acceleration_corrected(x, y, rho, vol, offsets, nbrs, kid, h, rho0, c2, min_
 
 
 @njit(cache=True, parallel=True)
-def acceleration_adjoint(x, y, pterm, mass, offsets, nbrs, kid, h, L, ax, ay):
+def acceleration_adjoint(x, y, pterm, mass, offsets, nbrs, kid, h, L, active, ax, ay):
     """Momentum rate adjoint to the corrected continuity [S15]-[S16]:
     ``a_i = -sum_j m_j (p'_i/rho_i^2 L_i + p'_j/rho_j^2 L_j) grad_i W_ij`` (pterm = p'/rho^2).
 
     The symmetric form [S8] with corrected kernel gradients (Bonet & Lok 1999): pair forces
     stay antisymmetric, so momentum is conserved, and the pair (this, [S15]) is a discrete
-    adjoint pair, so the acoustic energy is conserved.
+    adjoint pair, so the acoustic energy is conserved. Only the particles in ``active``.
     """
-    for i in prange(x.size):
+    for a in prange(active.size):
+        i = active[a]
         s1x = 0.0
         s1y = 0.0
         s2x = 0.0
@@ -111,11 +112,12 @@ def acceleration_adjoint(x, y, pterm, mass, offsets, nbrs, kid, h, L, ax, ay):
 
 
 @njit(cache=True, parallel=True)
-def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho, L, out):
+def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho, L, active, out):
     """[S16] ``d rho'_i/dt = -rho_i|rho0 div u_i`` with the corrected divergence [S15]
     ``div u_i = tr(L_i sum_j V_j (u_j - u_i) (x) grad_i W_ij)``; with ``L_i = I`` this is the
-    standard [S6]/[S7]."""
-    for i in prange(x.size):
+    standard [S6]/[S7]. Only the particles in ``active``."""
+    for a in prange(active.size):
+        i = active[a]
         bxx = 0.0
         bxy = 0.0
         byx = 0.0
@@ -136,13 +138,15 @@ def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho,
 
 
 @njit(cache=True, parallel=True)
-def continuity_adjoint(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho, L, out):
+def continuity_adjoint(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho, L, active,
+                       out):
     """Continuity rate adjoint to the corrected gradient [S14]:
     ``d rho'_i/dt = -rho_i|rho0 sum_j V_j (L_i u_i + L_j u_j) . grad_i W_ij``.
 
     ``<u, G p> = -<D u, p>`` in the volume-weighted inner product for this D and [S14]'s G, for
-    any L, so the acoustic energy is conserved."""
-    for i in prange(x.size):
+    any L, so the acoustic energy is conserved. Only the particles in ``active``."""
+    for a in prange(active.size):
+        i = active[a]
         s = 0.0
         xi, yi = x[i], y[i]
         wxi = L[i, 0] * u[i] + L[i, 1] * v[i]

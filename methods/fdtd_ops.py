@@ -14,12 +14,12 @@ from numba import njit, prange
 def update_velocity(p, u, v, cu):
     """[S17]: ``u -= cu * (p[i] - p[i-1])`` on interior faces; ``cu = dt / (rho0 dx)``."""
     nx, ny = p.shape
-    for i in prange(nx):
-        for j in range(ny):
-            if i > 0:
+    for i in prange(nx):  # branch-free inner loops, so that they vectorise
+        for j in range(1, ny):
+            v[i, j] -= cu * (p[i, j] - p[i, j - 1])
+        if i > 0:
+            for j in range(ny):
                 u[i, j] -= cu * (p[i, j] - p[i - 1, j])
-            if j > 0:
-                v[i, j] -= cu * (p[i, j] - p[i, j - 1])
 
 
 @njit(cache=True, parallel=True, fastmath=False)

@@ -129,6 +129,8 @@ class SPH(Method):
         self.bnd.permute(order)
         self.bnd.pair_ghosts(x, y)
         self._driven, self._src, self._dst = self.bnd.driven, self.bnd.src, self.bnd.dst
+        # rates only where the boundaries do not overwrite them (ghosts are half a plane wave)
+        self._active = np.flatnonzero(self.bnd.movable).astype(np.int64)
         self.x, self.y = x, y
         n = x.size
         self.mass = np.full(n, med.rho0 * d.dx**2)
@@ -158,14 +160,14 @@ class SPH(Method):
         d, med = self.disc, self.problem.medium
         sph_ops.continuity_rate(self.x, self.y, self.u, self.v, self.rho, self.vol,
                                 self.nl.offsets, self.nl.nbrs, self.kernel.kid, d.h, med.rho0,
-                                d.continuity == "rho", self.drho)
+                                d.continuity == "rho", self._active, self.drho)
 
     def _acceleration(self) -> None:
         """(ax, ay) = a(rho', x) [S8]; refreshes the per-particle terms for rho'."""
         d, med = self.disc, self.problem.medium
         sph_ops.particle_terms(self.rho, self.mass, med.rho0, med.c0**2, self.vol, self.pterm)
         sph_ops.acceleration(self.x, self.y, self.pterm, self.mass, self.nl.offsets, self.nl.nbrs,
-                             self.kernel.kid, d.h, self.ax, self.ay)
+                             self.kernel.kid, d.h, self._active, self.ax, self.ay)
 
     # -- boundaries -----------------------------------------------------------------------
     def _impose_density(self, t: float) -> None:

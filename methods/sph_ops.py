@@ -22,9 +22,11 @@ def particle_terms(rho, mass, rho0, c2, vol, pterm):
 
 
 @njit(cache=True, parallel=True)
-def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho, out):
-    """[S6] (form_rho) or [S7]: ``d rho'_i/dt = rho_i|rho0 * sum_j V_j u_ij . grad_i W_ij``."""
-    for i in prange(x.size):
+def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho, active, out):
+    """[S6] (form_rho) or [S7]: ``d rho'_i/dt = rho_i|rho0 * sum_j V_j u_ij . grad_i W_ij``,
+    for the particles i listed in ``active`` (others' rates are overwritten by boundaries)."""
+    for a in prange(active.size):
+        i = active[a]
         s = 0.0
         xi, yi, ui, vi = x[i], y[i], u[i], v[i]
         for k in range(offsets[i], offsets[i + 1]):
@@ -36,9 +38,11 @@ def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho,
 
 
 @njit(cache=True, parallel=True)
-def acceleration(x, y, pterm, mass, offsets, nbrs, kid, h, ax, ay):
-    """[S8]: ``a_i = -sum_j m_j (p'_i/rho_i^2 + p'_j/rho_j^2) grad_i W_ij`` (pterm = p'/rho^2)."""
-    for i in prange(x.size):
+def acceleration(x, y, pterm, mass, offsets, nbrs, kid, h, active, ax, ay):
+    """[S8]: ``a_i = -sum_j m_j (p'_i/rho_i^2 + p'_j/rho_j^2) grad_i W_ij`` (pterm = p'/rho^2),
+    for the particles i listed in ``active``."""
+    for a in prange(active.size):
+        i = active[a]
         sx = 0.0
         sy = 0.0
         xi, yi, pi_ = x[i], y[i], pterm[i]

@@ -42,13 +42,14 @@ def linear_operators(delta, seed=0, kernel="cubic", h_ratio=1.44):
     u = 1.0 + G[0, 0] * x + G[0, 1] * y
     v = -2.0 + G[1, 0] * x + G[1, 1] * y
     d = np.empty(n)
-    csph_ops.continuity_rate(x, y, u, v, rho, vol, off, nb, kid, h, rho0, True, L, d)
+    every = np.arange(n)
+    csph_ops.continuity_rate(x, y, u, v, rho, vol, off, nb, kid, h, rho0, True, L, every, d)
     div = -d / (rho0 + rho)
     # standard SPH on the same particles (sum-form gradient, difference-form divergence)
     sph_ops.particle_terms(rho_p, mass, rho0, c2, np.empty(n), pterm)
-    sph_ops.acceleration(x, y, pterm, mass, off, nb, kid, h, ax, ay)
+    sph_ops.acceleration(x, y, pterm, mass, off, nb, kid, h, every, ax, ay)
     grad_sph = -(rho0 + rho_p)[:, None] * np.column_stack([ax, ay])
-    sph_ops.continuity_rate(x, y, u, v, rho, vol, off, nb, kid, h, rho0, True, d)
+    sph_ops.continuity_rate(x, y, u, v, rho, vol, off, nb, kid, h, rho0, True, every, d)
     div_sph = -d / (rho0 + rho)
     edge = (np.minimum.reduce([x, 2 - x, y, 2 - y]) < 2 * h)
     return dict(grad=grad, div=div, g=g, trG=np.trace(G), use=use, edge=edge,

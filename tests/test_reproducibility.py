@@ -36,3 +36,20 @@ def test_driven_problem_reproducible():
     pw = PlaneWave(x_max=4.0)
     kw = dict(dx=0.1, h=0.15, cfl=0.3)
     assert np.array_equal(fields("sph", pw, 1, **kw), fields("sph", pw, 2, **kw))
+
+
+@pytest.mark.parametrize("method", ["sph", "csph"])
+def test_rates_skipped_where_boundaries_overwrite_them_change_nothing(method):
+    """sph/csph compute rates only for movable particles (driven and copied ones take theirs
+    from the boundary): bitwise the same fields as computing every particle's rates."""
+    pw = PlaneWave(x_max=4.0)
+    disc = resolve_discretisation(pw, dx=0.1, h=0.15, cfl=0.3)
+    runs = []
+    for every in (False, True):
+        m = get_method(method)(pw, disc)
+        assert m._active.size < m.x.size
+        if every:
+            m._active = np.arange(m.x.size)
+        f = m.advance_to(60 * disc.dt)
+        runs.append(np.concatenate([f.p.values, f.u.values, f.v.values, f.p.x, f.p.y]))
+    assert np.array_equal(*runs)
