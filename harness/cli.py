@@ -15,7 +15,7 @@ from methods.kernels import KERNELS
 from methods.sph import CONTINUITY_FORMS
 from problems import PROBLEMS, Problem, get_problem
 
-from . import anova, dispersion, plots
+from . import anova, bench, dispersion, plots
 from .case import run_case
 from .provenance import provenance
 from .resources import available_memory, memory_estimate, point_count
@@ -63,6 +63,9 @@ def plan_times(problem: Problem, t_end: float | None, times: list[float] | None)
 SWEEP_CFL_MAX = 0.925
 #: refuse runs whose estimated peak memory exceeds this fraction of the available memory
 MEMORY_FRACTION = 0.8
+#: refuse runs of more time steps than this (a mistyped t_end or dt, not a real study: the
+#: longest of SPEC §8 takes 90 000)
+MAX_STEPS = 10**8
 
 
 def check_resources(problem: Problem, names: list[str], disc: Discretisation) -> None:
@@ -132,6 +135,10 @@ def build_case(args) -> tuple[Problem, list[str], Discretisation, list[float]]:
     if not math.isfinite(disc.dt) or not math.isfinite(disc.h) or disc.dt <= 0 or disc.h <= 0:
         raise UsageError(f"the resolved discretisation is not usable: h = {disc.h!r}, "
                          f"dt = {disc.dt!r}")
+    steps = max(times) / disc.dt
+    if not steps <= MAX_STEPS:
+        raise UsageError(f"t = {max(times):g} s at dt = {disc.dt:g} s would take {steps:.3g} time "
+                         f"steps; at most {MAX_STEPS:.0e} (lower --t-end or raise --dt / --cfl)")
     for m in names:
         try:
             get_method(m).check(problem, disc)
@@ -292,6 +299,7 @@ def make_parser() -> argparse.ArgumentParser:
     rep.set_defaults(func=cmd_report)
     anova.add_parser(sub)
     dispersion.add_parser(sub)
+    bench.add_parser(sub)
     ls = sub.add_parser("list", help="list problems and methods")
     ls.set_defaults(func=cmd_list)
     return ap

@@ -46,6 +46,7 @@ def test_run_sph_and_fdtd_side_by_side(tmp_path):
     (["run", "--methods", "nope"], "valid choices: sph, csph, fdtd"),
     (["run", "--cfl", "0.9"], "C <= 0.707107"),
     (["run", "--dx", "-1"], "--dx must be a positive"),
+    (["run", "--t-end", "7.2e216"], "time steps; at most 1e+08"),  # found by the fuzz test
 ])
 def test_bad_input_is_refused(argv, text, capsys, tmp_path):
     assert main(argv + ["--out", str(tmp_path / "o")]) == 2

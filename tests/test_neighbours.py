@@ -15,7 +15,7 @@ def as_sets(offsets, nbrs):
     return [set(nbrs[offsets[i]:offsets[i + 1]]) for i in range(offsets.size - 1)]
 
 
-@settings(max_examples=40, deadline=None)
+@settings(derandomize=True, max_examples=40, deadline=None)
 @given(n=st.integers(1, 400), seed=st.integers(0, 2**32 - 1), h=st.floats(0.01, 0.3),
        skin=st.floats(0.0, 0.1), spread=st.floats(0.05, 3.0))
 def test_matches_brute_force(n, seed, h, skin, spread):

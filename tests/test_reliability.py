@@ -66,7 +66,7 @@ def _check_outcome(code: int, out_dir: Path, err: str) -> None:
         assert not out_dir.exists() or not any(out_dir.iterdir())
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(derandomize=True, max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(argv=run_argv())
 def test_run_never_tracebacks(argv, tmp_path_factory, capsys):
     out = tmp_path_factory.mktemp("fuzz") / "out"
@@ -78,7 +78,7 @@ def test_run_never_tracebacks(argv, tmp_path_factory, capsys):
     _check_outcome(code, out, err)
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(derandomize=True, max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(rows=st.integers(0, 40), column=st.sampled_from(["eps_pre", "y", ""]),
        junk=st.sampled_from(["", "nan", "x", "1e400", "-1"]), scale=st.sampled_from(["1", "0", "-2", "nan", "1e-3"]))
 def test_anova_never_tracebacks(rows, column, junk, scale, tmp_path_factory, capsys):
