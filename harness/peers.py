@@ -1,0 +1,51 @@
+"""Peer implementations timed beside ours (``harness bench --peers``; extra ``peers``).
+
+- Devito: its staggered velocity-pressure acoustic operator (the scheme of [S17]-[S18]:
+  ``v.forward = v - dt/rho grad p``, ``p.forward = p - dt rho c^2 div v.forward``, space order 2,
+  float64), OpenMP on the same threads as numba.
+- PySPH: ``LinkedListNNPS`` binning the same particles as our neighbour build.
+
+Each builder returns a :class:`~harness.hotpaths.Workload` doing the same work as ours, or raises
+ImportError when the peer is not installed.
+"""
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from .hotpaths import Particles, Workload
+
+
+def devito_yee(n: int, steps: int, threads: int) -> Workload:
+    """``steps`` steps of Devito's staggered acoustic operator on an n x n float64 grid."""
+    os.environ.setdefault("DEVITO_LANGUAGE", "openmp")
+    os.environ["OMP_NUM_THREADS"] = str(threads)
+    os.environ.setdefault("DEVITO_LOGGING", "WARNING")
+    from devito import Eq, Grid, Operator, TimeFunction, VectorTimeFunction, div, grad
+
+    c0, rho0, dx = 340.0, 1.2, 0.01
+    dt = 0.5 * dx / c0
+    grid = Grid(shape=(n, n), extent=((n - 1) * dx, (n - 1) * dx), dtype=np.float64)
+    p = TimeFunction(name="p", grid=grid, space_order=2, time_order=1, staggered=None)
+    v = VectorTimeFunction(name="v", grid=grid, space_order=2, time_order=1)
+    p.data[:] = np.random.default_rng(0).standard_normal(p.data.shape)
+    op = Operator([Eq(v.forward, v - dt / rho0 * grad(p)),
+                   Eq(p.forward, p - dt * rho0 * c0**2 * div(v.forward))], name="yee")
+    op.apply(time_M=1)  # JIT compile
+
+    def run():
+        op.apply(time_M=steps - 1)
+    return Workload("devito_yee", run, float(n * n * steps), "cell-updates")
+
+
+def pysph_linked_list(pt: Particles) -> Workload:
+    """PySPH's ``LinkedListNNPS.update()`` (cell binning; PySPH finds the neighbours of each
+    particle lazily, on query) on the same particles and radius as our build."""
+    from pysph.base.nnps import LinkedListNNPS
+    from pysph.base.utils import get_particle_array
+
+    pa = get_particle_array(name="fluid", x=pt.x, y=pt.y, h=np.full(pt.x.size, pt.h))
+    nnps = LinkedListNNPS(dim=2, particles=[pa], radius_scale=pt.radius / pt.h)
+    nnps.update()
+    return Workload("pysph_linked_list", nnps.update, float(pt.x.size), "particles")
