@@ -39,7 +39,8 @@ TARGETS = {
     "fdtd_vs_devito_ratio": (">=", 1.5, "FDTD cell-updates/s over Devito's, same grid and steps"),
     "fdtd_roofline_fraction": (">=", 0.85, "FDTD cell-updates/s x 72 B over copy bandwidth"),
     "sph_pair_visits_per_s": (">=", 3e8, "SPH RHS directed pair-visits/s, 250k particles, h/dx 1.44"),
-    "neighbour_build_vs_pysph_ratio": (">=", 1.0, "PySPH LinkedListNNPS time over our CSR build"),
+    "neighbour_build_vs_pysph_ratio": (">=", 1.0, "PySPH LinkedListNNPS update + every "
+                                       "particle's neighbours, time over our CSR build"),
     "plane_wave_published_case_s": ("<=", 1.5, "published plane-wave case, stepping seconds"),
 }
 SCALING_RANGE = (0.9, 1.1)
@@ -89,12 +90,13 @@ def fdtd_rate(n: int, steps: int, rounds: int, peers: bool, out: dict) -> None:
 
 def sph_rates(side: int, rounds: int, peers: bool, out: dict) -> None:
     pt = hp.particles(side)
-    rhs, nb = hp.sph_rhs(pt), hp.neighbour_build(pt)
-    runs = {"rhs": rhs.run, "build": nb.run}
+    rhs, nb, nbin = hp.sph_rhs(pt), hp.neighbour_build(pt), hp.neighbour_binning(pt)
+    runs = {"rhs": rhs.run, "build": nb.run, "binning": nbin.run}
     if peers:
         try:
             from .peers import pysph_linked_list
-            runs["pysph"] = pysph_linked_list(pt).run
+            upd, full = pysph_linked_list(pt)
+            runs.update(pysph_update=upd.run, pysph_all_lists=full.run)
         except Exception as exc:  # noqa: BLE001
             out["peers"]["pysph"] = f"not run: {type(exc).__name__}: {exc}"
     m = medians(runs, rounds)
@@ -105,9 +107,13 @@ def sph_rates(side: int, rounds: int, peers: bool, out: dict) -> None:
     out["sph_pair_visits_per_s"] = rhs.work / m["rhs"]
     out["sph_pair_visits_per_s_1_thread"] = rhs.work / m1
     out["neighbour_build_s"] = m["build"]
-    if "pysph" in m:
-        out["pysph_update_s"] = m["pysph"]
-        out["neighbour_build_vs_pysph_ratio"] = m["pysph"] / m["build"]
+    out["neighbour_binning_s"] = m["binning"]
+    if "pysph_update" in m:
+        # like for like: every particle's neighbour list, built from scratch
+        out["pysph_all_lists_s"] = m["pysph_all_lists"]
+        out["neighbour_build_vs_pysph_ratio"] = m["pysph_all_lists"] / m["build"]
+        out["pysph_update_s"] = m["pysph_update"]
+        out["neighbour_binning_vs_pysph_update_ratio"] = m["pysph_update"] / m["binning"]
         out["peers"]["pysph"] = _version("pysph")
 
 
@@ -223,17 +229,14 @@ def start_times(argv: list[str]) -> dict:
                             str(Path(tmp) / phase)], env=env, check=True, capture_output=True)
             out[f"{phase}_s"] = time.perf_counter() - t
             out[f"{phase}_cache_files"] = len(list(Path(tmp, "numba").rglob("*.nbi")))
-    out["installed_editable"] = _editable()
+    out["package_location"] = _location()
     return out
 
 
-def _editable() -> bool:
-    from importlib import metadata
-    try:
-        d = metadata.distribution("sph-acoustics-bench").read_text("direct_url.json") or "{}"
-    except metadata.PackageNotFoundError:
-        return False
-    return bool(json.loads(d).get("dir_info", {}).get("editable", False))
+def _location() -> str:
+    """Where the imported package lives: an installed copy or a source tree (editable)."""
+    import harness
+    return "site-packages" if "site-packages" in Path(harness.__file__).parts else "source tree"
 
 
 def _version(pkg: str) -> str:
@@ -294,13 +297,15 @@ def render(out: dict) -> str:
             ["Devito cell-updates/s", _fmt(out.get("devito_cell_updates_per_s"))],
             ["SPH RHS pair-visits/s, 1 thread", f"{out['sph_pair_visits_per_s_1_thread']:.3e}"],
             ["SPH particles, mean neighbours", f"{out['sph_particles']}, {out['sph_mean_neighbours']:.2f}"],
-            ["neighbour build (s)", f"{out['neighbour_build_s']:.4f}"],
-            ["PySPH LinkedListNNPS.update (s)", _fmt(out.get("pysph_update_s"))],
+            ["neighbour build, CSR lists (s)", f"{out['neighbour_build_s']:.4f}"],
+            ["PySPH update + all neighbour lists (s)", _fmt(out.get("pysph_all_lists_s"))],
+            ["neighbour binning alone (s)", f"{out['neighbour_binning_s']:.4f}"],
+            ["PySPH LinkedListNNPS.update alone (s)", _fmt(out.get("pysph_update_s"))],
             ["peers", ", ".join(f"{k}: {v}" for k, v in out["peers"].items()) or "not requested"]]
     s = out["start"]
     more += [["cold / warm start (s)", f"{s['cold_start_s']:.1f} / {s['warm_start_s']:.1f} "
               f"(`{s['command']}`; cache files {s['cold_start_cache_files']} -> "
-              f"{s['warm_start_cache_files']}; editable install: {s['installed_editable']})"]]
+              f"{s['warm_start_cache_files']}; package from {s['package_location']})"]]
     for m, r in out["memory"].items():
         more.append([f"memory {m}", f"peak {r['peak_bytes_per_point']:.0f} B/point, steady "
                      f"{r['steady_bytes_per_point']:.0f} B/point at {r['n_points']} points; "

@@ -106,6 +106,16 @@ def neighbour_build(pt: Particles) -> Workload:
                     float(pt.x.size), "particles")
 
 
+def neighbour_binning(pt: Particles) -> Workload:
+    """The cell-binning stage of :func:`neighbour_build` alone (what a linked list does)."""
+    from methods.neighbours import _bin, _grid
+
+    ncx, ncy, xmin, ymin, cell = _grid(pt.x, pt.y, pt.radius)
+    run = lambda: _bin(pt.x, pt.y, cell, xmin, ymin, ncx, ncy)  # noqa: E731
+    run()
+    return Workload("neighbour_binning", run, float(pt.x.size), "particles")
+
+
 def gaussian_exact(n: int = 1_000_000) -> Workload:
     """The Gaussian pulse's exact pressure and velocity [S21] at n scattered points."""
     g = GaussianPulse()

@@ -39,13 +39,29 @@ def devito_yee(n: int, steps: int, threads: int) -> Workload:
     return Workload("devito_yee", run, float(n * n * steps), "cell-updates")
 
 
-def pysph_linked_list(pt: Particles) -> Workload:
-    """PySPH's ``LinkedListNNPS.update()`` (cell binning; PySPH finds the neighbours of each
-    particle lazily, on query) on the same particles and radius as our build."""
+def pysph_linked_list(pt: Particles) -> tuple[Workload, Workload]:
+    """PySPH's ``LinkedListNNPS`` on the same particles and radius as our build: ``update()``
+    alone (cell binning; PySPH finds each particle's neighbours lazily, on query), and
+    ``update()`` followed by the neighbours of every particle (``get_nearest_particles``), the
+    work our CSR build does."""
+    from cyarray.api import UIntArray
     from pysph.base.nnps import LinkedListNNPS
     from pysph.base.utils import get_particle_array
 
     pa = get_particle_array(name="fluid", x=pt.x, y=pt.y, h=np.full(pt.x.size, pt.h))
     nnps = LinkedListNNPS(dim=2, particles=[pa], radius_scale=pt.radius / pt.h)
     nnps.update()
-    return Workload("pysph_linked_list", nnps.update, float(pt.x.size), "particles")
+    nbrs = UIntArray()
+    n = pt.x.size
+
+    def all_lists() -> int:
+        nnps.update()
+        total = 0
+        for i in range(n):
+            nnps.get_nearest_particles(0, 0, i, nbrs)
+            total += nbrs.length
+        return total - n  # PySPH lists i itself
+    if all_lists() != pt.offsets[-1]:
+        raise RuntimeError("PySPH found other neighbours than our CSR build")
+    return (Workload("pysph_update", nnps.update, float(n), "particles"),
+            Workload("pysph_all_lists", all_lists, float(n), "particles"))

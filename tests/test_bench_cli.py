@@ -45,14 +45,14 @@ def test_targets_and_render_from_a_result_dict():
            "fdtd_grid": {"n": 10, "steps": 1}, "fdtd_cell_updates_per_s": 4e8,
            "fdtd_roofline_fraction": 0.96, "sph_pair_visits_per_s": 2e8,
            "sph_pair_visits_per_s_1_thread": 1e8, "sph_particles": 100,
-           "sph_mean_neighbours": 24.0, "neighbour_build_s": 0.1,
+           "sph_mean_neighbours": 24.0, "neighbour_build_s": 0.1, "neighbour_binning_s": 0.01,
            "plane_wave_published_case_s": 1.2,
            "scaling_exponent": {"sph": 1.0, "fdtd": 0.7},
            "scaling": {"sph": {"exponent": 1.0, "points": [{"n_points": 1, "seconds_per_step": 1}]},
                        "fdtd": {"exponent": 0.7, "points": [{"n_points": 1, "seconds_per_step": 1}]}},
            "memory": {}, "start": {"cold_start_s": 3, "warm_start_s": 1, "command": "harness run",
                                    "cold_start_cache_files": 5, "warm_start_cache_files": 5,
-                                   "installed_editable": False}}
+                                   "package_location": "site-packages"}}
     met = {t["key"]: t["met"] for t in bench.check_targets(out)}
     assert met == {"fdtd_vs_devito_ratio": None, "fdtd_roofline_fraction": True,
                    "sph_pair_visits_per_s": False, "neighbour_build_vs_pysph_ratio": None,
