@@ -183,7 +183,8 @@ COMMITTED = sorted(p.parent.name for p in (ROOT / "results").glob("*/meta.json")
 
 
 def test_full_size_results_are_committed():
-    assert {"table9", "convergence", "snapshots", "cputime"} <= set(COMMITTED)
+    assert {"table9", "convergence", "snapshots", "cputime", "taguchi", "sweep-cfl", "sweep-ratio",
+            "sweep-dx"} <= set(COMMITTED)
 
 
 @pytest.mark.parametrize("name", COMMITTED)
