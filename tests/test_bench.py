@@ -51,7 +51,7 @@ def test_small_run(benchmark):
 def test_step_250k(benchmark, method):
     w, m = hp.method_steps(method, 250_000, steps=2)
     _bench(benchmark, w)
-    assert m.info["n_points"] >= 250_000
+    assert abs(m.info["n_points"] / 250_000 - 1) < 0.01  # "about n_points": 499^2 here
 
 
 def test_plane_wave_published_case_stepping(benchmark):
