@@ -66,7 +66,7 @@ def copy_bandwidth(n_threads: int, mib: int = 512, rounds: int = 7) -> float:
     b = np.empty_like(a)
     with threads(n_threads):
         stream_copy(a, b)
-        t = min(medians({"copy": lambda: stream_copy(a, b)}, rounds).values())
+        t = medians({"copy": lambda: stream_copy(a, b)}, rounds)["copy"]
     return 16 * a.size / t
 
 
