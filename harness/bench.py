@@ -31,6 +31,7 @@ from .hotpaths import medians
 from .bench_ops import stream_copy
 from .provenance import provenance
 from .records import atomic_write_text, write_json
+from .resources import proc_bytes
 from .tables import loglog_slope, markdown
 
 BYTES_PER_CELL_UPDATE = 72
@@ -200,13 +201,8 @@ def _reset_peak() -> None:
 
 
 def _peak_rss() -> int:
-    try:
-        for line in Path("/proc/self/status").read_text().splitlines():
-            if line.startswith("VmHWM:"):
-                return int(line.split()[1]) * 1024
-    except OSError:
-        pass
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    peak = proc_bytes("/proc/self/status", "VmHWM")
+    return peak if peak is not None else resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 
 
 def memory(n_points: float) -> dict:

@@ -52,12 +52,18 @@ def memory_estimate(method: str, problem: Problem, disc: Discretisation) -> int:
     return int(need) if math.isfinite(need) else 2**62
 
 
-def available_memory() -> int:
-    """MemAvailable from /proc/meminfo (bytes); physical memory elsewhere."""
+def proc_bytes(path: str, key: str) -> int | None:
+    """A ``key: N kB`` field of a Linux /proc file in bytes; None where there is none."""
     try:
-        for line in Path("/proc/meminfo").read_text().splitlines():
-            if line.startswith("MemAvailable:"):
+        for line in Path(path).read_text().splitlines():
+            if line.startswith(key + ":"):
                 return int(line.split()[1]) * 1024
     except OSError:
         pass
-    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    return None
+
+
+def available_memory() -> int:
+    """MemAvailable from /proc/meminfo (bytes); physical memory elsewhere."""
+    have = proc_bytes("/proc/meminfo", "MemAvailable")
+    return have if have is not None else os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
