@@ -151,6 +151,24 @@ def scaling(sizes: list[float], rounds: int) -> dict:
     return res
 
 
+def csph_cost(n_points: float, steps: int, rounds: int) -> dict:
+    """Seconds per step of csph (each form) over sph's, same particles, regular and 10 %
+    perturbed layouts (the perturbed pair loops run slower for both: see results/README)."""
+    from methods.csph import CORRECTIONS
+    out = {}
+    for layout, extra in (("regular", {}), ("perturbed", {"layout": "perturbed", "delta": 0.1})):
+        t = {}
+        for method, form in [("sph", None)] + [("csph", c) for c in CORRECTIONS]:
+            w, m = hp.method_steps(method, n_points, steps=steps, **extra,
+                                   **({"correction": form} if form else {}))
+            t[form or method] = medians({"s": w.run}, rounds)["s"] / steps
+            n = m.info["n_points"]
+            del w, m
+        out[layout] = {"n_points": n, "sph_seconds_per_step": t["sph"],
+                       **{f"{c}_over_sph": t[c] / t["sph"] for c in CORRECTIONS}}
+    return out
+
+
 def memory_probe(method: str, n_points: float, steps: int = 20) -> dict:
     """Peak and steady resident bytes per point of one solver, and what stepping allocates.
 
@@ -256,6 +274,7 @@ def run_bench(quick: bool = False, peers: bool = False) -> dict:
     sc = scaling(sizes, 2 if quick else 3)
     out["scaling_exponent"] = {k: v["exponent"] for k, v in sc.items()}
     out["scaling"] = sc
+    out["csph_cost"] = csph_cost(3e4 if quick else 2.5e5, 5 if quick else 20, r)
     out["memory"] = memory(3e4 if quick else 2.5e5)
     argv = ["run", "--problem", "gaussian", "--methods", "sph,fdtd"]
     out["start"] = start_times(argv + (["--dx", "0.4"] if quick else []))
@@ -302,6 +321,11 @@ def render(out: dict) -> str:
     more += [["cold / warm start (s)", f"{s['cold_start_s']:.1f} / {s['warm_start_s']:.1f} "
               f"(`{s['command']}`; cache files {s['cold_start_cache_files']} -> "
               f"{s['warm_start_cache_files']}; package from {s['package_location']})"]]
+    for layout, c in out.get("csph_cost", {}).items():
+        more.append([f"csph step / sph step, {layout}",
+                     ", ".join(f"{k.removesuffix('_over_sph')} {v:.2f}" for k, v in c.items()
+                               if k.endswith("_over_sph"))
+                     + f" (sph {c['sph_seconds_per_step'] * 1e3:.1f} ms at {c['n_points']} points)"])
     for m, r in out["memory"].items():
         more.append([f"memory {m}", f"peak {r['peak_bytes_per_point']:.0f} B/point, steady "
                      f"{r['steady_bytes_per_point']:.0f} B/point at {r['n_points']} points; "

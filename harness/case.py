@@ -24,7 +24,7 @@ class CaseResult:
 
 def base_row(problem: Problem, method_name: str, disc: Discretisation) -> dict:
     c0 = problem.medium.c0
-    d = disc.as_dict()
+    d = disc.identity(get_method(method_name))  # options the method does not read left out
     return {"problem": problem.name, "method": method_name, "layout": d.pop("layout"),
             "delta": d.pop("delta"), "seed": d.pop("seed"), "dx": disc.dx, "h": disc.h,
             "h_ratio": disc.h / disc.dx, "dt": disc.dt, "cfl": disc.cfl(c0), **d}

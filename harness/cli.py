@@ -130,7 +130,7 @@ def build_case(args) -> tuple[Problem, list[str], Discretisation, list[float]]:
                                   cfl=args.cfl, layout=layout,
                                   delta=args.delta if layout == "perturbed" else 0.0,
                                   seed=args.seed, kernel=args.kernel, continuity=args.continuity,
-                                  correction=args.correction)
+                                  correction=args.correction, diffusion=args.diffusion)
     times = plan_times(problem, args.t_end, args.times)
     if not math.isfinite(disc.dt) or not math.isfinite(disc.h) or disc.dt <= 0 or disc.h <= 0:
         raise UsageError(f"the resolved discretisation is not usable: h = {disc.h!r}, "
@@ -222,7 +222,7 @@ def cmd_study(args) -> int:
         out = Path(args.out) if args.out else Path("results") / (study.name + ("-quick" if args.quick else ""))
         files, _ = run_study(study, out, quick=args.quick, resume=args.resume, jobs=args.jobs,
                              executor=args.executor, scheduler=args.scheduler,
-                             store=Path(args.store) if args.store else None)
+                             store=Path(args.store) if args.store else None, only=args.only)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     except KeyboardInterrupt:
@@ -271,8 +271,11 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument("--seed", type=int, default=0, help="seed of the perturbed layout")
     run.add_argument("--kernel", default="cubic", help="SPH kernel")
     run.add_argument("--continuity", default="rho", help="SPH continuity form: rho or rho0")
-    run.add_argument("--correction", default="gradient",
-                     help="csph: which corrected operator is exact, gradient or divergence")
+    run.add_argument("--correction", default="consistent",
+                     help="csph form: consistent (both operators corrected, stabilised by "
+                     "density diffusion), gradient or divergence (adjoint pairs)")
+    run.add_argument("--diffusion", type=float,
+                     help="csph consistent form: delta of the density diffusion (default 0.1)")
     run.add_argument("--out", help="output folder (default: results/runs/<timestamp>-<problem>)")
     run.add_argument("--force", action="store_true",
                      help=f"run sph/csph above C = {SWEEP_CFL_MAX} (recorded as a warning)")
@@ -293,6 +296,9 @@ def make_parser() -> argparse.ArgumentParser:
     st.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://10.0.0.1:8786")
     st.add_argument("--store", help="case store folder (default OUT/cases); studies sharing a "
                     "store share their identical cases")
+    st.add_argument("--only", type=lambda s: tuple(m for m in s.split(",") if m), default=(),
+                    help="refresh only these methods' cases (comma-separated); the others keep "
+                    "the records of the study's last run in --out")
     st.set_defaults(func=cmd_study)
     rep = sub.add_parser("report", help="rebuild a study's tables and figures from its records")
     rep.add_argument("dir", help="a study's output folder")

@@ -40,7 +40,7 @@ def _sph_bytes(arrays: int) -> Callable[[Discretisation], float]:
 #: bytes per point at the run's peak, by method (260 B estimated vs 210 measured for sph)
 BYTES_PER_POINT: dict[str, Callable[[Discretisation], float]] = {
     "sph": _sph_bytes(14),
-    "csph": _sph_bytes(18),  # and the correction matrices
+    "csph": _sph_bytes(20),  # and the correction matrices (3), corrected gradients (2), flags
     "fdtd": lambda disc: 8.0 * 16,  # p, u, v, their coordinate meshes, set-up temporaries
 }
 

@@ -57,7 +57,8 @@ class CaseSpec:
         """Everything that determines the numbers, with dx, h, dt resolved."""
         problem, disc, times = self.resolve()
         return {"problem": self.problem, "problem_params": dict(sorted(self.problem_params.items())),
-                "method": self.method, "disc": disc.as_dict(), "times": list(times),
+                "method": self.method, "disc": disc.identity(get_method(self.method)),
+                "times": list(times),
                 "capture": self.capture}
 
 
@@ -180,8 +181,13 @@ def _warm_up(specs: list[dict]) -> None:
 
 def run_study(study: Study, out: Path, quick: bool = False, resume: bool = False, jobs: int = 1,
               executor: str = "local", scheduler: str | None = None,
-              store: Path | None = None) -> tuple[list[str], dict]:
-    """Run (or, with ``resume``, complete) a study; every finished case is stored at once."""
+              store: Path | None = None, only: tuple[str, ...] = ()) -> tuple[list[str], dict]:
+    """Run (or, with ``resume``, complete) a study; every finished case is stored at once.
+
+    ``only`` (method names) refreshes just those methods' cases: every other case keeps the
+    record the study's existing ``meta.json`` lists for it (checked to be the same case; it
+    names the code version that computed it), so a change to one method does not recompute
+    the others. Each row of ``runs.csv`` carries its record's code version."""
     if study.serial and (jobs != 1 or executor != "local"):
         raise ValueError(f"study {study.name!r} measures CPU time: it runs serially in this "
                          "process (--jobs 1 --executor local); never time inside a parallel sweep")
@@ -194,11 +200,14 @@ def run_study(study: Study, out: Path, quick: bool = False, resume: bool = False
     canon = [s.canonical() for s in specs]
     keys = [case_key(c, code) for c in canon]
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     cs = CaseStore(Path(store) if store else out / "cases")
+    kept = _kept_keys(study, out, cs, canon, only) if only else {}
+    keys = [kept.get(i, k) for i, k in enumerate(keys)]
+    out.mkdir(parents=True, exist_ok=True)
     meta = {"study": study.name, "description": study.description, "quick": quick,
             "command": sys.argv, "store": relpath(cs.root, out), "executor": executor,
             "jobs": jobs, "scheduler": scheduler, "code_version": code,
+            "refreshed_methods": list(only) or "all",
             "started": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
             "status": "running", "cases": [{"key": k, "tags": s.tags} for k, s in zip(keys, specs)],
             **provenance()}
@@ -210,7 +219,7 @@ def run_study(study: Study, out: Path, quick: bool = False, resume: bool = False
             return False
         return not study.serial or rec["worker"].get("concurrency") == 1
 
-    todo, seen = [], set()
+    todo, seen = [], set(kept.values())
     for k, c in zip(keys, canon):
         if k not in seen and not reusable(k):
             todo.append((c, k, code, {"executor": executor, "concurrency": jobs,
@@ -239,6 +248,43 @@ def run_study(study: Study, out: Path, quick: bool = False, resume: bool = False
     return report_study(out), meta
 
 
+def _identity(spec: dict) -> dict:
+    """A stored canonical spec reduced to what determines its method's numbers (records
+    written before keys left out the options a method does not read still have them)."""
+    disc = Discretisation(**spec["disc"]).identity(get_method(spec["method"]))
+    return {**spec, "disc": disc}
+
+
+def _kept_keys(study: Study, out: Path, cs: CaseStore, canon: list[dict],
+               only: tuple[str, ...]) -> dict[int, str]:
+    """For ``run_study(only=...)``: case index -> the stored key the study's last run used,
+    for every case of a method not in ``only``. Refuses (before any work) if the study has no
+    earlier run there, lists other cases, or a record is missing or is of another case."""
+    import json
+    unknown = sorted(set(only) - {c["method"] for c in canon})
+    if unknown:
+        raise ValueError(f"study {study.name!r} has no {', '.join(unknown)} cases; its methods: "
+                         f"{', '.join(sorted({c['method'] for c in canon}))}")
+    try:
+        old = json.loads((out / "meta.json").read_text())["cases"]
+    except (OSError, ValueError, KeyError) as exc:
+        raise ValueError(f"refreshing only {', '.join(only)} needs the study's earlier run in "
+                         f"{out} ({exc}); run the whole study") from None
+    if len(old) != len(canon):
+        raise ValueError(f"{out}/meta.json lists {len(old)} cases, the study now has "
+                         f"{len(canon)}; run the whole study")
+    kept = {}
+    for i, c in enumerate(canon):
+        if c["method"] in only:
+            continue
+        rec = cs.load(old[i]["key"])
+        if rec is None or _identity(rec["spec"]) != c or rec["status"] == "failed":
+            raise ValueError(f"case {i} ({c['method']}) of {out}/meta.json has no stored record "
+                             "of the same case; run the whole study")
+        kept[i] = old[i]["key"]
+    return kept
+
+
 def _main_thread() -> bool:
     import threading
     return threading.current_thread() is threading.main_thread()
@@ -255,6 +301,7 @@ def load_rows(meta: dict, store: CaseStore) -> pd.DataFrame:
             continue
         for r in rec["rows"]:
             rows.append({"case": case["key"], "status": rec["status"], **case["tags"], **r,
+                         "code_version": rec["code_version"],
                          "numba_threads": rec["worker"].get("numba_threads"),
                          "concurrency": rec["worker"].get("concurrency")})
     if missing:

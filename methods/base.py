@@ -27,7 +27,8 @@ class Discretisation:
 
     dx: lattice spacing (m); h: smoothing length (m, SPH only); dt: time step (s).
     layout/delta/seed: [S23]. kernel/continuity: SPH options [S5]-[S7].
-    correction: which corrective-SPH operator is exact (``gradient`` or ``divergence``, methods.csph).
+    correction/diffusion: corrective-SPH form and the delta of its density diffusion
+    (None: the form's default), see :mod:`methods.csph`.
     """
 
     dx: float
@@ -38,7 +39,8 @@ class Discretisation:
     seed: int = 0
     kernel: str = "cubic"
     continuity: str = "rho"
-    correction: str = "gradient"
+    correction: str = "consistent"
+    diffusion: float | None = None
 
     def cfl(self, c0: float) -> float:
         """Courant number [S12]."""
@@ -46,6 +48,17 @@ class Discretisation:
 
     def as_dict(self) -> dict:
         return asdict(self)
+
+    def identity(self, method: type[Method]) -> dict:
+        """The fields that determine ``method``'s numbers: every field but the options
+        (kernel, continuity, correction, diffusion) the method does not read. A case's key is built
+        from this, so an option of one method never separates another method's cases."""
+        return {k: v for k, v in asdict(self).items()
+                if k not in OPTION_FIELDS or k in method.options}
+
+
+#: the method-specific fields of :class:`Discretisation`; ``Method.options`` lists those read
+OPTION_FIELDS = ("kernel", "continuity", "correction", "diffusion")
 
 
 def resolve_discretisation(problem: Problem, dx: float | None = None, h: float | None = None,
@@ -131,6 +144,8 @@ class Method(ABC):
 
     name: str = ""
     layouts: tuple[str, ...] = LAYOUTS
+    #: the Discretisation option fields (OPTION_FIELDS) this method reads
+    options: tuple[str, ...] = ()
     #: check the fields for blow-up every this many steps
     check_every: int = 20
 

@@ -4,7 +4,8 @@ The 2x2 symmetric matrices ``L = M^{-1}`` are stored as ``L[:, 0] = L_xx, L[:, 1
 L[:, 2] = L_yy``. Two adjoint pairs (see :mod:`methods.csph`): the corrected gradient [S14]
 (:func:`acceleration_corrected`) with its adjoint divergence (:func:`continuity_adjoint`), and
 the corrected divergence [S15] (:func:`continuity_rate`) with its adjoint gradient
-(:func:`acceleration_adjoint`).
+(:func:`acceleration_adjoint`); and the consistent pair, both operators corrected
+(:func:`acceleration_consistent` with :func:`continuity_rate` and its density diffusion).
 """
 from __future__ import annotations
 
@@ -82,6 +83,57 @@ def acceleration_corrected(x, y, rho, vol, offsets, nbrs, kid, h, rho0, c2, min_
 
 
 @njit(cache=True, parallel=True)
+def acceleration_consistent(x, y, rho, pterm, vol, mass, offsets, nbrs, kid, h, rho0, c2,
+                            min_rel_det, interior, L, use, gx, gy, ax, ay):
+    """[S13], the corrected gradient [S14] of rho' and the momentum rate [S16], one pass.
+
+    Every particle gets ``g_i = L_i sum_j V_j (rho'_j - rho'_i) grad_i W_ij`` (the plain sum
+    where ``M_i`` is near-singular), which the density diffusion of :func:`continuity_rate`
+    needs at neighbours too. Where ``interior`` (full kernel support) and ``M_i`` is invertible:
+    ``use[i]``, ``a_i = -c0^2 g_i / rho_i``; elsewhere ``L_i = I`` and the standard symmetric
+    [S8], which with [S6] is an adjoint pair at truncated edges."""
+    for i in prange(x.size):
+        mxx = 0.0
+        mxy = 0.0
+        myy = 0.0
+        sx = 0.0
+        sy = 0.0
+        tx = 0.0
+        ty = 0.0
+        xi, yi, ri, pi_ = x[i], y[i], rho[i], pterm[i]
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbrs[k]
+            dx, dy = xi - x[j], yi - y[j]
+            fk = kernel_f(kid, math.sqrt(dx * dx + dy * dy), h)
+            f = vol[j] * fk
+            mxx -= f * dx * dx
+            mxy -= f * dx * dy
+            myy -= f * dy * dy
+            c = (rho[j] - ri) * f
+            sx += c * dx
+            sy += c * dy
+            d = mass[j] * (pi_ + pterm[j]) * fk
+            tx += d * dx
+            ty += d * dy
+        _store_inverse(i, mxx, mxy, myy, min_rel_det, L, use)
+        g_x = L[i, 0] * sx + L[i, 1] * sy
+        g_y = L[i, 1] * sx + L[i, 2] * sy
+        gx[i] = g_x
+        gy[i] = g_y
+        if interior[i] and use[i]:
+            s = -c2 / (rho0 + ri)
+            ax[i] = s * g_x
+            ay[i] = s * g_y
+        else:
+            use[i] = False
+            L[i, 0] = 1.0
+            L[i, 1] = 0.0
+            L[i, 2] = 1.0
+            ax[i] = -tx
+            ay[i] = -ty
+
+
+@njit(cache=True, parallel=True)
 def acceleration_adjoint(x, y, pterm, mass, offsets, nbrs, kid, h, L, active, ax, ay):
     """Momentum rate adjoint to the corrected continuity [S15]-[S16]:
     ``a_i = -sum_j m_j (p'_i/rho_i^2 L_i + p'_j/rho_j^2 L_j) grad_i W_ij`` (pterm = p'/rho^2).
@@ -112,17 +164,23 @@ def acceleration_adjoint(x, y, pterm, mass, offsets, nbrs, kid, h, L, active, ax
 
 
 @njit(cache=True, parallel=True)
-def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho, L, active, out):
-    """[S16] ``d rho'_i/dt = -rho_i|rho0 div u_i`` with the corrected divergence [S15]
+def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho, L, gx, gy,
+                    nu, active, out):
+    """[S16] ``d rho'_i/dt = -rho_i|rho0 div u_i + D_i`` with the corrected divergence [S15]
     ``div u_i = tr(L_i sum_j V_j (u_j - u_i) (x) grad_i W_ij)``; with ``L_i = I`` this is the
-    standard [S6]/[S7]. Only the particles in ``active``."""
+    standard [S6]/[S7]. Only the particles in ``active``.
+
+    ``D_i = -2 nu sum_j V_j F_ij (rho'_j - rho'_i - (g_i + g_j).(x_j - x_i)/2)`` is the density
+    diffusion of delta-SPH (Antuono et al. 2010) with gradients ``g``: it vanishes for linear
+    fields when g is exact, and for ``nu = 0`` the rate is bitwise the one without it."""
     for a in prange(active.size):
         i = active[a]
         bxx = 0.0
         bxy = 0.0
         byx = 0.0
         byy = 0.0
-        xi, yi, ui, vi = x[i], y[i], u[i], v[i]
+        sd = 0.0
+        xi, yi, ui, vi, ri, gxi, gyi = x[i], y[i], u[i], v[i], rho[i], gx[i], gy[i]
         for k in range(offsets[i], offsets[i + 1]):
             j = nbrs[k]
             dx, dy = xi - x[j], yi - y[j]
@@ -132,8 +190,9 @@ def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho,
             bxy += c * du * dy
             byx += c * dv * dx
             byy += c * dv * dy
+            sd += c * (rho[j] - ri + 0.5 * ((gxi + gx[j]) * dx + (gyi + gy[j]) * dy))
         div = L[i, 0] * bxx + L[i, 1] * (bxy + byx) + L[i, 2] * byy
-        out[i] = -((rho0 + rho[i]) if form_rho else rho0) * div
+        out[i] = -((rho0 + ri) if form_rho else rho0) * div - 2.0 * nu * sd
 
 
 

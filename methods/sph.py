@@ -82,6 +82,7 @@ class SPH(Method):
 
     name = "sph"
     layouts = ("regular", "perturbed")
+    options = ("kernel", "continuity")
     #: skin of the neighbour list in units of dx [S11]
     skin_factor = 0.05
 

@@ -43,8 +43,25 @@ def linear_operators(delta, seed=0, kernel="cubic", h_ratio=1.44):
     v = -2.0 + G[1, 0] * x + G[1, 1] * y
     d = np.empty(n)
     every = np.arange(n)
-    csph_ops.continuity_rate(x, y, u, v, rho, vol, off, nb, kid, h, rho0, True, L, every, d)
+    zero = np.zeros(n)
+    csph_ops.continuity_rate(x, y, u, v, rho, vol, off, nb, kid, h, rho0, True, L, zero, zero,
+                             0.0, every, d)
     div = -d / (rho0 + rho)
+    # the consistent form's fused pass (interior everywhere: corrected at edges too) and its
+    # continuity rate with the density diffusion on, fed the linear density's gradients
+    L3, use3, gx, gy = np.empty((n, 3)), np.empty(n, bool), np.empty(n), np.empty(n)
+    ax3, ay3 = np.empty(n), np.empty(n)
+    pterm3 = np.empty(n)
+    sph_ops.particle_terms(rho_p, mass, rho0, c2, np.empty(n), pterm3)
+    csph_ops.acceleration_consistent(x, y, rho_p, pterm3, vol, mass, off, nb, kid, h, rho0, c2,
+                                     1e-3, np.ones(n, bool), L3, use3, gx, gy, ax3, ay3)
+    assert np.array_equal(L3, L2) and np.array_equal(use3, use2)
+    grad3 = -(rho0 + rho_p)[:, None] * np.column_stack([ax3, ay3])
+    d3 = np.empty(n)
+    # diffusion of rho' = rho_p with its own (exact) corrected gradients: D = 0 identically
+    csph_ops.continuity_rate(x, y, u, v, rho_p, vol, off, nb, kid, h, rho0, False, L, gx, gy,
+                             0.5, every, d3)
+    div3 = -d3 / rho0
     # standard SPH on the same particles (sum-form gradient, difference-form divergence)
     sph_ops.particle_terms(rho_p, mass, rho0, c2, np.empty(n), pterm)
     sph_ops.acceleration(x, y, pterm, mass, off, nb, kid, h, every, ax, ay)
@@ -53,7 +70,8 @@ def linear_operators(delta, seed=0, kernel="cubic", h_ratio=1.44):
     div_sph = -d / (rho0 + rho)
     edge = (np.minimum.reduce([x, 2 - x, y, 2 - y]) < 2 * h)
     return dict(grad=grad, div=div, g=g, trG=np.trace(G), use=use, edge=edge,
-                grad_sph=grad_sph, div_sph=div_sph)
+                grad_sph=grad_sph, div_sph=div_sph, grad3=grad3, div3=div3,
+                g_rho=np.column_stack([gx, gy]), g_rho_exact=g / c2)
 
 
 @pytest.mark.parametrize("delta", [0.0, 0.10])
@@ -64,6 +82,10 @@ def test_corrected_operators_exact_for_linear_fields(delta, kernel):
     gn = np.linalg.norm(r["g"])
     assert np.max(np.linalg.norm(r["grad"] - r["g"], axis=1)) <= 1e-10 * gn
     assert np.max(np.abs(r["div"] - r["trG"])) <= 1e-10 * abs(r["trG"])
+    # the consistent form: same gradient, and the diffusion leaves the divergence exact
+    assert np.max(np.linalg.norm(r["grad3"] - r["g"], axis=1)) <= 1e-10 * gn
+    assert np.max(np.linalg.norm(r["g_rho"] - r["g_rho_exact"], axis=1)) <= 1e-10 * gn / 2.0
+    assert np.max(np.abs(r["div3"] - r["trG"])) <= 1e-10 * abs(r["trG"])
     # the standard operators are not: at free edges they miss most of the gradient
     err_sph = np.linalg.norm(r["grad_sph"] - r["g"], axis=1) / gn
     assert np.max(err_sph[r["edge"]]) > 0.1
@@ -82,8 +104,11 @@ def run(method, dx, t_out, **kw):
 
 @pytest.mark.parametrize("layout, delta", [("regular", 0.0), ("perturbed", 0.10)])
 def test_long_run_energy_bounded(layout, delta):
-    """Gaussian pulse to 0.045 s at dx 0.06 (past the edges): E(t)/E(0) - 1 stays within the
-    leap-frog's bounded oscillation, O((C k dx)^2/8) <= 1e-3 at C = 0.1, with no trend."""
+    """The default (consistent) form on the Gaussian pulse to 0.045 s at dx 0.06, C 0.1 (the
+    front reaches the free edges at 0.047 s). Growth bound: E(t)/E(0) - 1 <= 1e-3, the
+    leap-frog's bounded oscillation O((C k dx)^2/8) at C 0.1; between samples the energy
+    rises by no more than 1e-4 of E(0); the diffusion's loss stays below a few per cent (its
+    O(delta h^3 k^4 c0 t) damping; 1.2 % measured)."""
     g = GaussianPulse()
     m = get_method("csph")(g, resolve_discretisation(g, dx=0.06, layout=layout, delta=delta,
                                                      seed=1))
@@ -93,18 +118,43 @@ def test_long_run_energy_bounded(layout, delta):
         m.advance_to(t)
         rel.append(m.energy() / e0 - 1)
     print(f"csph {layout} dx=0.06: E/E0-1 = {np.round(rel, 6).tolist()}, {m.info}")
-    assert max(abs(r) for r in rel) <= 1e-3
-    assert abs(rel[-1] - rel[0]) <= 1e-4
+    assert max(rel) <= 1e-3
+    assert np.all(np.diff(rel) <= 1e-4)
+    assert rel[-1] >= -0.03
+    assert m.info["n_fallback"] == 0
+    # the edge band (support radius 2h = 2.88 dx: 3 rows) of a 533 x 533 cloud is standard
+    assert m.info["corrected_fraction"] == pytest.approx((1 - 2 * 3 / 533) ** 2, abs=0.01)
 
 
-def test_divergence_form_conserves_momentum_and_energy():
+def test_consistent_pair_needs_its_diffusion():
+    """Without the density diffusion the consistent pair grows on a perturbed layout (its
+    non-adjoint part feeds particle noise): more energy at 0.045 s than at the start, where
+    the stabilised run has less. dx 0.12, 10 %."""
     g = GaussianPulse()
-    m = get_method("csph")(g, resolve_discretisation(g, dx=0.24, layout="perturbed", delta=0.1,
-                                                     seed=2, correction="divergence"))
-    e0 = m.energy()
-    m.advance_to(0.2)  # several reflections off the free edges
+    out = {}
+    for nu in (0.0, None):
+        m = get_method("csph")(g, resolve_discretisation(g, dx=0.12, layout="perturbed",
+                                                         delta=0.1, seed=0, diffusion=nu))
+        e0 = m.energy()
+        m.advance_to(0.045)
+        out[nu] = m.energy() / e0 - 1
+    print(f"E(0.045)/E(0) - 1: delta 0 {out[0.0]:.4f}, delta 0.1 {out[None]:.4f}")
+    assert out[0.0] > 1e-2 and out[None] < 0
+
+
+def test_adjoint_forms_conserve_energy():
+    """The two adjoint pairs are stable by construction: the energy stays within the
+    leap-frog's O(dt^2) oscillation through several reflections off the free edges; the
+    divergence form also conserves momentum to round-off."""
+    g = GaussianPulse()
+    for form in ("gradient", "divergence"):
+        m = get_method("csph")(g, resolve_discretisation(g, dx=0.24, layout="perturbed",
+                                                         delta=0.1, seed=2, correction=form))
+        e0 = m.energy()
+        m.advance_to(0.2)
+        assert abs(m.energy() / e0 - 1) <= 1e-3, form
+        assert m.info["diffusion_delta"] == 0.0
     assert m.info["momentum_drift_rel"] <= 1e-13
-    assert abs(m.energy() / e0 - 1) <= 1e-3
 
 
 def test_less_sensitive_to_perturbation_than_sph():
@@ -119,10 +169,15 @@ def test_less_sensitive_to_perturbation_than_sph():
         print(f"{method}: regular {reg:.5f}, 10 % mean {np.mean(pert):.5f} +- {np.std(pert):.5f}")
     ratio = {k: v[1] / v[0] for k, v in res.items()}
     assert ratio["csph"] < ratio["sph"]
+    assert res["csph"][1] < res["sph"][1]  # and more accurate there outright
     assert all(v[2] < 0.05 * v[1] for v in res.values())  # seeds agree
 
 
 def test_bad_correction_refused():
     g = GaussianPulse()
-    with pytest.raises(ValueError, match="valid choices: gradient, divergence"):
+    with pytest.raises(ValueError, match="valid choices: consistent, gradient, divergence"):
         get_method("csph")(g, resolve_discretisation(g, correction="both"))
+    with pytest.raises(ValueError, match="belongs to the consistent csph form"):
+        get_method("csph")(g, resolve_discretisation(g, correction="gradient", diffusion=0.1))
+    with pytest.raises(ValueError, match="must lie in"):
+        get_method("csph")(g, resolve_discretisation(g, diffusion=-1.0))

@@ -201,3 +201,34 @@ def test_report_reproduces_committed_tables(name, tmp_path):
     assert len(tables) >= 2
     for p in tables:
         assert (work / name / p.name).read_bytes() == p.read_bytes(), p.name
+
+
+def test_refresh_only_one_method_keeps_the_others_records(tmp_path, monkeypatch):
+    """``--only csph`` after a code change: csph cases are recomputed under the new code
+    version, the sph case keeps its earlier record (same key, same numbers), and runs.csv says
+    which code computed each row. Bad requests are refused before any work."""
+    import harness.study as hs
+
+    cases = lambda quick: [CaseSpec("gaussian", "sph", {"dx": 0.4}, (0.004,)),  # noqa: E731
+                           CaseSpec("gaussian", "csph", {"dx": 0.4}, (0.004,))]
+    toy = Study("toy2", "one sph and one csph case", cases, lambda data: [])
+    monkeypatch.setitem(STUDIES, "toy2", toy)
+    with pytest.raises(ValueError, match="needs the study's earlier run"):
+        run_study(toy, tmp_path, resume=True, only=("csph",))
+    run_study(toy, tmp_path)
+    first = json.loads((tmp_path / "meta.json").read_text())["cases"]
+    with pytest.raises(ValueError, match="has no fdtd cases; its methods: csph, sph"):
+        run_study(toy, tmp_path, resume=True, only=("fdtd",))
+    old = hs.code_version()
+    monkeypatch.setattr(hs, "code_version", lambda: old + "-changed")
+    run_study(toy, tmp_path, resume=True, only=("csph",))
+    second = json.loads((tmp_path / "meta.json").read_text())
+    assert second["cases"][0]["key"] == first[0]["key"]  # sph kept
+    assert second["cases"][1]["key"] != first[1]["key"]  # csph recomputed
+    assert second["refreshed_methods"] == ["csph"]
+    rows = pd.read_csv(tmp_path / "runs.csv")
+    assert list(rows.code_version) == [old, old + "-changed"]
+    assert rows.correction.isna().iloc[0] and rows.correction.iloc[1] == "consistent"
+    # a full run under the changed code recomputes the sph case as well
+    run_study(toy, tmp_path, resume=True)
+    assert set(pd.read_csv(tmp_path / "runs.csv").code_version) == {old + "-changed"}
