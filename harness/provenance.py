@@ -11,13 +11,15 @@ from pathlib import Path
 
 def git_commit() -> str:
     """Commit of the source tree (package folder first, then the working directory);
-    ``-dirty`` is appended when tracked files differ from it."""
+    ``-dirty`` is appended when tracked files other than the outputs under ``results/``
+    differ from it (a study rewrites its own tracked meta.json while it runs)."""
     for where in (Path(__file__).resolve().parent, Path.cwd()):
         try:
             sha = subprocess.run(["git", "-C", str(where), "rev-parse", "HEAD"], capture_output=True,
                                  text=True, timeout=10, check=True).stdout.strip()
             dirty = subprocess.run(["git", "-C", str(where), "status", "--porcelain",
-                                    "--untracked-files=no"], capture_output=True, text=True,
+                                    "--untracked-files=no", "--", ":(top)",
+                                    ":(top,exclude)results"], capture_output=True, text=True,
                                    timeout=10).stdout.strip()
             return sha + ("-dirty" if dirty else "")
         except (OSError, subprocess.SubprocessError):
