@@ -53,8 +53,10 @@ class LocalExecutor:
                     except BrokenProcessPool as exc:  # a worker died (killed, out of memory)
                         yield i, on_broken(items[i], exc)
             except BaseException:  # Ctrl-C / SIGTERM: stop now, finished cases are stored
+                # the worker list first: shutdown() sets it to None
+                procs = list((getattr(pool, "_processes", None) or {}).values())
                 pool.shutdown(wait=False, cancel_futures=True)
-                for proc in list(getattr(pool, "_processes", {}).values()):
+                for proc in procs:
                     proc.terminate()  # a running case would otherwise hold the exit for minutes
                 raise
 

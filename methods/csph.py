@@ -24,8 +24,10 @@ ones, where L varies from particle to particle: at dx 0.06, 10 %, the energy gre
     particle noise that the non-adjoint pair feeds at a rate ~c0/h, which is what makes the
     scheme stable; delta = 0.1 is the literature's standard value (not tuned here). Measured
     at dx 0.06, 10 %: energy falls monotonically by 1.2 % over 0.045 s, eps_pre at 0.04 s is
-    0.0071 against 0.0148 for sph. Forward-Euler diffusion adds a step limit
-    ``dt < ~dx^2 / (4 delta h c0 / (h/dx)^...)``, far above the Courant limit (test).
+    0.0071 against 0.0148 for sph (delta 0.02 is marginal: the energy turns up by 0.045 s).
+    The diffusion is explicit (forward Euler in the continuity half of [S10]); its step
+    limit ``dt ~ dx^2 / (delta h c0)`` is C ~ 1/(delta h/dx) ~ 7 here, far above the Courant
+    range (runs at C 0.9 stay stable).
 ``gradient``: momentum with the corrected gradient [S14],
     ``a_i = -(1/rho_i) L_i sum_j V_j (p'_j - p'_i) grad_i W_ij``; continuity its adjoint,
     ``d rho'_i/dt = -rho_i sum_j V_j (L_i u_i + L_j u_j) . grad_i W_ij``. The semi-discrete
@@ -99,7 +101,7 @@ class CSPH(SPH):
             n = self.x.size
             self.L = np.zeros((n, 3))
             self.use = np.zeros(n, bool)
-            self.gx, self.gy = np.zeros(n), np.zeros(n)
+            self.g = np.zeros((n, 2))  # corrected gradient of rho' (consistent form)
             self.interior = self.full_support(self.x, self.y, self.kernel.support * self.disc.h)
             if self.disc.correction != "consistent":  # the adjoint forms correct everywhere
                 self.interior[:] = True
@@ -120,7 +122,7 @@ class CSPH(SPH):
             csph_ops.acceleration_consistent(self.x, self.y, self.rho, self.pterm, self.vol,
                                              self.mass, nl.offsets, nl.nbrs, kid, d.h, med.rho0,
                                              c2, self.min_rel_det, self.interior, self.L,
-                                             self.use, self.gx, self.gy, self.ax, self.ay)
+                                             self.use, self.g, self.ax, self.ay)
         elif d.correction == "gradient":  # L_i only: matrices in the same pass
             csph_ops.acceleration_corrected(self.x, self.y, self.rho, self.vol, nl.offsets,
                                             nl.nbrs, kid, d.h, med.rho0, c2, self.min_rel_det,
@@ -138,8 +140,8 @@ class CSPH(SPH):
                 self.kernel.kid, d.h, med.rho0, d.continuity == "rho", self.L)
         if d.correction == "gradient":
             csph_ops.continuity_adjoint(*args, self._active, self.drho)
-        else:  # gx, gy are zero (and unused) in the divergence form
-            csph_ops.continuity_rate(*args, self.gx, self.gy, self._nu, self._active, self.drho)
+        else:  # g is zero (and unused) in the divergence form
+            csph_ops.continuity_rate(*args, self.g, self._nu, self._active, self.drho)
 
     def _setup(self) -> None:
         self._nu = self.diffusion_delta(self.disc) * self.disc.h * self.problem.medium.c0

@@ -84,10 +84,12 @@ def acceleration_corrected(x, y, rho, vol, offsets, nbrs, kid, h, rho0, c2, min_
 
 @njit(cache=True, parallel=True)
 def acceleration_consistent(x, y, rho, pterm, vol, mass, offsets, nbrs, kid, h, rho0, c2,
-                            min_rel_det, interior, L, use, gx, gy, ax, ay):
+                            min_rel_det, interior, L, use, g, ax, ay):
     """[S13], the corrected gradient [S14] of rho' and the momentum rate [S16], one pass.
 
-    Every particle gets ``g_i = L_i sum_j V_j (rho'_j - rho'_i) grad_i W_ij`` (the plain sum
+    Every particle gets ``g_i = L_i sum_j V_j (rho'_j - rho'_i) grad_i W_ij`` (rows of the
+    (n, 2) array ``g``; 19 arguments, as a parallel numba function of 20 or more retains
+    ~400 B per call in numba 0.68; the plain sum
     where ``M_i`` is near-singular), which the density diffusion of :func:`continuity_rate`
     needs at neighbours too. Where ``interior`` (full kernel support) and ``M_i`` is invertible:
     ``use[i]``, ``a_i = -c0^2 g_i / rho_i``; elsewhere ``L_i = I`` and the standard symmetric
@@ -118,8 +120,8 @@ def acceleration_consistent(x, y, rho, pterm, vol, mass, offsets, nbrs, kid, h, 
         _store_inverse(i, mxx, mxy, myy, min_rel_det, L, use)
         g_x = L[i, 0] * sx + L[i, 1] * sy
         g_y = L[i, 1] * sx + L[i, 2] * sy
-        gx[i] = g_x
-        gy[i] = g_y
+        g[i, 0] = g_x
+        g[i, 1] = g_y
         if interior[i] and use[i]:
             s = -c2 / (rho0 + ri)
             ax[i] = s * g_x
@@ -164,14 +166,14 @@ def acceleration_adjoint(x, y, pterm, mass, offsets, nbrs, kid, h, L, active, ax
 
 
 @njit(cache=True, parallel=True)
-def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho, L, gx, gy,
-                    nu, active, out):
+def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho, L, g, nu,
+                    active, out):
     """[S16] ``d rho'_i/dt = -rho_i|rho0 div u_i + D_i`` with the corrected divergence [S15]
     ``div u_i = tr(L_i sum_j V_j (u_j - u_i) (x) grad_i W_ij)``; with ``L_i = I`` this is the
     standard [S6]/[S7]. Only the particles in ``active``.
 
     ``D_i = -2 nu sum_j V_j F_ij (rho'_j - rho'_i - (g_i + g_j).(x_j - x_i)/2)`` is the density
-    diffusion of delta-SPH (Antuono et al. 2010) with gradients ``g``: it vanishes for linear
+    diffusion of delta-SPH (Antuono et al. 2010) with the gradients ``g`` (n, 2): it vanishes for linear
     fields when g is exact, and for ``nu = 0`` the rate is bitwise the one without it."""
     for a in prange(active.size):
         i = active[a]
@@ -180,7 +182,7 @@ def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho,
         byx = 0.0
         byy = 0.0
         sd = 0.0
-        xi, yi, ui, vi, ri, gxi, gyi = x[i], y[i], u[i], v[i], rho[i], gx[i], gy[i]
+        xi, yi, ui, vi, ri, gxi, gyi = x[i], y[i], u[i], v[i], rho[i], g[i, 0], g[i, 1]
         for k in range(offsets[i], offsets[i + 1]):
             j = nbrs[k]
             dx, dy = xi - x[j], yi - y[j]
@@ -190,7 +192,7 @@ def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho,
             bxy += c * du * dy
             byx += c * dv * dx
             byy += c * dv * dy
-            sd += c * (rho[j] - ri + 0.5 * ((gxi + gx[j]) * dx + (gyi + gy[j]) * dy))
+            sd += c * (rho[j] - ri + 0.5 * ((gxi + g[j, 0]) * dx + (gyi + g[j, 1]) * dy))
         div = L[i, 0] * bxx + L[i, 1] * (bxy + byx) + L[i, 2] * byy
         out[i] = -((rho0 + ri) if form_rho else rho0) * div - 2.0 * nu * sd
 

@@ -43,23 +43,22 @@ def linear_operators(delta, seed=0, kernel="cubic", h_ratio=1.44):
     v = -2.0 + G[1, 0] * x + G[1, 1] * y
     d = np.empty(n)
     every = np.arange(n)
-    zero = np.zeros(n)
-    csph_ops.continuity_rate(x, y, u, v, rho, vol, off, nb, kid, h, rho0, True, L, zero, zero,
-                             0.0, every, d)
+    csph_ops.continuity_rate(x, y, u, v, rho, vol, off, nb, kid, h, rho0, True, L,
+                             np.zeros((n, 2)), 0.0, every, d)
     div = -d / (rho0 + rho)
     # the consistent form's fused pass (interior everywhere: corrected at edges too) and its
     # continuity rate with the density diffusion on, fed the linear density's gradients
-    L3, use3, gx, gy = np.empty((n, 3)), np.empty(n, bool), np.empty(n), np.empty(n)
+    L3, use3, g_rho = np.empty((n, 3)), np.empty(n, bool), np.empty((n, 2))
     ax3, ay3 = np.empty(n), np.empty(n)
     pterm3 = np.empty(n)
     sph_ops.particle_terms(rho_p, mass, rho0, c2, np.empty(n), pterm3)
     csph_ops.acceleration_consistent(x, y, rho_p, pterm3, vol, mass, off, nb, kid, h, rho0, c2,
-                                     1e-3, np.ones(n, bool), L3, use3, gx, gy, ax3, ay3)
+                                     1e-3, np.ones(n, bool), L3, use3, g_rho, ax3, ay3)
     assert np.array_equal(L3, L2) and np.array_equal(use3, use2)
     grad3 = -(rho0 + rho_p)[:, None] * np.column_stack([ax3, ay3])
     d3 = np.empty(n)
     # diffusion of rho' = rho_p with its own (exact) corrected gradients: D = 0 identically
-    csph_ops.continuity_rate(x, y, u, v, rho_p, vol, off, nb, kid, h, rho0, False, L, gx, gy,
+    csph_ops.continuity_rate(x, y, u, v, rho_p, vol, off, nb, kid, h, rho0, False, L, g_rho,
                              0.5, every, d3)
     div3 = -d3 / rho0
     # standard SPH on the same particles (sum-form gradient, difference-form divergence)
@@ -71,7 +70,7 @@ def linear_operators(delta, seed=0, kernel="cubic", h_ratio=1.44):
     edge = (np.minimum.reduce([x, 2 - x, y, 2 - y]) < 2 * h)
     return dict(grad=grad, div=div, g=g, trG=np.trace(G), use=use, edge=edge,
                 grad_sph=grad_sph, div_sph=div_sph, grad3=grad3, div3=div3,
-                g_rho=np.column_stack([gx, gy]), g_rho_exact=g / c2)
+                g_rho=g_rho, g_rho_exact=g / c2)
 
 
 @pytest.mark.parametrize("delta", [0.0, 0.10])
