@@ -25,9 +25,10 @@ ones, where L varies from particle to particle: at dx 0.06, 10 %, the energy gre
     scheme stable; delta = 0.1 is the literature's standard value (not tuned here). Measured
     at dx 0.06, 10 %: energy falls monotonically by 1.2 % over 0.045 s, eps_pre at 0.04 s is
     0.0071 against 0.0148 for sph (delta 0.02 is marginal: the energy turns up by 0.045 s).
-    The diffusion is explicit (forward Euler in the continuity half of [S10]); its step
-    limit ``dt ~ dx^2 / (delta h c0)`` is C ~ 1/(delta h/dx) ~ 7 here, far above the Courant
-    range (runs at C 0.9 stay stable).
+    The diffusion is explicit (forward Euler in the continuity half of [S10]). Its largest
+    rate, on a checkerboard, is at most ``4 delta h c0 sum_j V_j |F_ij| = 80 delta c0 / (7 h)``
+    for the cubic kernel, so it needs ``C <= 0.175 (h/dx) / delta``: 2.5 at h/dx 1.44, near
+    the lattice limit 2.68 and far above the studied range (C <= 0.925; runs at C 0.9 stable).
 ``gradient``: momentum with the corrected gradient [S14],
     ``a_i = -(1/rho_i) L_i sum_j V_j (p'_j - p'_i) grad_i W_ij``; continuity its adjoint,
     ``d rho'_i/dt = -rho_i sum_j V_j (L_i u_i + L_j u_j) . grad_i W_ij``. The semi-discrete

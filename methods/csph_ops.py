@@ -87,11 +87,10 @@ def acceleration_consistent(x, y, rho, pterm, vol, mass, offsets, nbrs, kid, h, 
                             min_rel_det, interior, L, use, g, ax, ay):
     """[S13], the corrected gradient [S14] of rho' and the momentum rate [S16], one pass.
 
-    Every particle gets ``g_i = L_i sum_j V_j (rho'_j - rho'_i) grad_i W_ij`` (rows of the
-    (n, 2) array ``g``; 19 arguments, as a parallel numba function of 20 or more retains
-    ~400 B per call in numba 0.68; the plain sum
+    Every particle gets ``g_i = L_i sum_j V_j (rho'_j - rho'_i) grad_i W_ij`` (the plain sum
     where ``M_i`` is near-singular), which the density diffusion of :func:`continuity_rate`
-    needs at neighbours too. Where ``interior`` (full kernel support) and ``M_i`` is invertible:
+    needs at neighbours too; ``g`` is one (n, 2) array because a parallel numba function of
+    20 or more arguments retains ~400 B per call (numba 0.68). Where ``interior`` (full kernel support) and ``M_i`` is invertible:
     ``use[i]``, ``a_i = -c0^2 g_i / rho_i``; elsewhere ``L_i = I`` and the standard symmetric
     [S8], which with [S6] is an adjoint pair at truncated edges."""
     for i in prange(x.size):
