@@ -180,3 +180,19 @@ def test_bad_correction_refused():
         get_method("csph")(g, resolve_discretisation(g, correction="gradient", diffusion=0.1))
     with pytest.raises(ValueError, match="must lie in"):
         get_method("csph")(g, resolve_discretisation(g, diffusion=-1.0))
+
+
+def test_near_singular_matrices_fall_back_to_standard_operators():
+    """Particles on one line (a degenerate neighbourhood: M_i has rank 1) take L_i = I and
+    are not counted as corrected; a full 2D patch beside them is corrected everywhere."""
+    dx, h = 0.1, 0.144
+    x1 = np.arange(20) * dx
+    x2, y2 = regular_lattice(Domain(0, 1, 5, 6), dx)
+    x, y = np.concatenate([x1, x2]), np.concatenate([np.zeros(20), y2])
+    off, nb = build_csr(x, y, 2 * h)
+    n = x.size
+    L, use = np.empty((n, 3)), np.empty(n, bool)
+    csph_ops.correction_matrices(x, y, np.full(n, dx * dx), off, nb, KERNELS["cubic"].kid, h,
+                                 1e-3, L, use)
+    assert not use[:20].any() and np.array_equal(L[:20], np.tile([1.0, 0.0, 1.0], (20, 1)))
+    assert use[20:].all()
