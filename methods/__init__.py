@@ -1,11 +1,11 @@
 """Solvers behind one interface (:class:`methods.base.Method`), by name."""
 from __future__ import annotations
 
-from . import csph_ops, sph_ops
+from .sph import csph_ops, ops as sph_ops
 from .base import DivergenceError, Discretisation, Fields, Method, Samples, resolve_discretisation
-from .fdtd import FDTD
-from .sph import SPH
-from .csph import CSPH
+from .fdtd.solver import FDTD
+from .sph.solver import SPH
+from .sph.csph import CSPH
 
 METHODS: dict[str, type[Method]] = {cls.name: cls for cls in (SPH, CSPH, FDTD)}
 

@@ -1,7 +1,7 @@
 """Case builders and figure helpers shared by the Gaussian-pulse studies (SPEC §8)."""
 from __future__ import annotations
 
-from ..study import CaseSpec
+from ..study.runner import CaseSpec
 
 METHODS = ("sph", "csph", "fdtd")
 DELTAS = (0.0, 0.05, 0.10)

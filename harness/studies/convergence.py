@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pandas as pd
 
-from .. import plots
-from ..study import Study, StudyData
-from ..tables import layout_label, loglog_slope, markdown, write_table
+from ..output import plots
+from ..study.runner import Study, StudyData
+from ..output.tables import layout_label, loglog_slope, markdown, write_table
 from .common import convergence_cases, dash, line_styles
 
 

@@ -12,10 +12,10 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .. import plots
-from ..study import Study, StudyData
-from ..tables import layout_label, loglog_slope, markdown, write_table
-from ..study import CaseSpec
+from ..output import plots
+from ..study.runner import Study, StudyData
+from ..output.tables import layout_label, loglog_slope, markdown, write_table
+from ..study.runner import CaseSpec
 from .common import METHODS, dash, gaussian_case, layouts_for, line_styles
 
 PHASES = ("setup", "neighbour", "step")

@@ -7,9 +7,9 @@ import numpy as np
 
 from problems import get_problem
 
-from .. import plots
-from ..study import CaseSpec, Study, StudyData
-from ..tables import fmt_e, markdown, write_table
+from ..output import plots
+from ..study.runner import CaseSpec, Study, StudyData
+from ..output.tables import fmt_e, markdown, write_table
 from .common import METHODS
 
 STEPS = (500, 1000, 1500, 2000)

@@ -10,9 +10,9 @@ import pandas as pd
 
 from problems import get_problem
 
-from .. import plots
-from ..study import CaseSpec, Study, StudyData
-from ..tables import fmt_e, markdown, write_table
+from ..output import plots
+from ..study.runner import CaseSpec, Study, StudyData
+from ..output.tables import fmt_e, markdown, write_table
 from .plane_wave import plane_wave_case
 
 C0 = get_problem("plane-wave").medium.c0

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .. import plots
-from ..study import CaseSpec, Study, StudyData
-from ..tables import fmt_e, layout_label, markdown, write_table
+from ..output import plots
+from ..study.runner import CaseSpec, Study, StudyData
+from ..output.tables import fmt_e, layout_label, markdown, write_table
 from .common import DELTAS, METHODS, gaussian_case, layouts_for
 
 

@@ -6,12 +6,12 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .. import anova as anova_cli
-from .. import plots
-from ..design import L27Design, anova, optimum, two_way_means
-from ..records import atomic_write_text, write_csv
-from ..study import CaseSpec, Study, StudyData
-from ..tables import fmt_e, markdown, write_table
+from ..cli import anova as anova_cli
+from ..output import plots
+from ..analysis.design import L27Design, anova, optimum, two_way_means
+from ..output.records import atomic_write_text, write_csv
+from ..study.runner import CaseSpec, Study, StudyData
+from ..output.tables import fmt_e, markdown, write_table
 from .plane_wave import plane_wave_case
 
 RESPONSES = ("eps_pre", "eps_vel", "eps_rho")

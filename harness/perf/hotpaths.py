@@ -1,0 +1,166 @@
+"""The hot paths, each as a ready-to-call workload with its unit of work.
+
+One definition serves the pytest-benchmark suite (``tests/test_bench.py``), the CI regression
+guard (:mod:`harness.perfguard`) and ``harness bench`` (:mod:`harness.bench`), so the three
+always time the same code. Builders allocate and warm the JIT; the returned callable does only
+the timed work and allocates nothing of its own.
+"""
+from __future__ import annotations
+
+import statistics
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from methods import get_method, resolve_discretisation, sph_ops
+from methods.fdtd.ops import yee_steps
+from methods.layouts import regular_lattice
+from methods.sph.neighbours import build_csr, cell_order
+from problems import Domain, GaussianPulse
+
+
+def medians(runs: dict[str, Callable[[], object]], rounds: int) -> dict[str, float]:
+    """Median seconds of each callable, the callables alternating round by round."""
+    ts: dict[str, list[float]] = {k: [] for k in runs}
+    for _ in range(rounds):
+        for k, f in runs.items():
+            t = time.perf_counter()
+            f()
+            ts[k].append(time.perf_counter() - t)
+    return {k: statistics.median(v) for k, v in ts.items()}
+
+
+@dataclass
+class Workload:
+    """``run()`` does ``work`` units of ``unit`` (cell-updates, pair-visits, points, ...)."""
+
+    name: str
+    run: Callable[[], object]
+    work: float
+    unit: str
+
+
+def fdtd_grid(n: int = 2000, steps: int = 10) -> Workload:
+    """``steps`` Yee steps [S17]-[S18] on an n x n float64 grid at Courant number 0.5."""
+    rng = np.random.default_rng(0)
+    p = rng.standard_normal((n, n))
+    u, v = np.zeros((n + 1, n)), np.zeros((n, n + 1))
+    c0, rho0, dx = 340.0, 1.2, 0.01
+    dt = 0.5 * dx / c0
+    cu, cp = dt / (rho0 * dx), rho0 * c0**2 * dt / dx
+    none = np.zeros(0, np.int64)
+    yee_steps(p, u, v, cu, cp, 1, none, none)
+    return Workload("fdtd_step", lambda: yee_steps(p, u, v, cu, cp, steps, none, none),
+                    float(n * n * steps), "cell-updates")
+
+
+@dataclass
+class Particles:
+    """A cell-ordered regular lattice with its CSR list and small random fields."""
+
+    x: np.ndarray
+    y: np.ndarray
+    offsets: np.ndarray
+    nbrs: np.ndarray
+    h: float
+    radius: float
+
+
+def particles(side: int = 500, h_ratio: float = 1.44, skin: float = 0.05) -> Particles:
+    """``side**2`` particles at dx = 1 (250k for the default), h = h_ratio."""
+    h = h_ratio
+    x, y = regular_lattice(Domain(0, side - 1, 0, side - 1), 1.0)
+    o = cell_order(x, y, 2 * h)
+    x, y = np.ascontiguousarray(x[o]), np.ascontiguousarray(y[o])
+    radius = 2 * h + skin
+    off, nb = build_csr(x, y, radius)
+    return Particles(x, y, off, nb, h, radius)
+
+
+def sph_rhs(pt: Particles, kid: int = 0) -> Workload:
+    """One step's right-hand side of [S6]-[S9]: per-particle terms, momentum and continuity
+    sums over the CSR list. Work: directed pair-visits (each (i, j) entry feeds both sums)."""
+    n = pt.x.size
+    rng = np.random.default_rng(1)
+    rho = rng.uniform(-1e-6, 1e-6, n)
+    u, v = rng.uniform(-1e-3, 1e-3, n), rng.uniform(-1e-3, 1e-3, n)
+    mass = np.ones(n)
+    vol, pterm, ax, ay, d = (np.empty(n) for _ in range(5))
+    every = np.arange(n)
+
+    def rhs():
+        sph_ops.particle_terms(rho, mass, 1.0, 340.0**2, vol, pterm)
+        sph_ops.acceleration(pt.x, pt.y, pterm, mass, pt.offsets, pt.nbrs, kid, pt.h, every, ax, ay)
+        sph_ops.continuity_rate(pt.x, pt.y, u, v, rho, vol, pt.offsets, pt.nbrs, kid, pt.h, 1.0,
+                                True, every, d)
+    rhs()
+    return Workload("sph_rhs", rhs, float(pt.offsets[-1]), "pair-visits")
+
+
+def neighbour_build(pt: Particles) -> Workload:
+    """Cell-linked list -> CSR list [S11] for the particles. Work: particles."""
+    build_csr(pt.x, pt.y, pt.radius)
+    return Workload("neighbour_build", lambda: build_csr(pt.x, pt.y, pt.radius),
+                    float(pt.x.size), "particles")
+
+
+def neighbour_binning(pt: Particles) -> Workload:
+    """The cell-binning stage of :func:`neighbour_build` alone (what a linked list does)."""
+    from methods.sph.neighbours import _bin, _grid
+
+    ncx, ncy, xmin, ymin, cell = _grid(pt.x, pt.y, pt.radius)
+    run = lambda: _bin(pt.x, pt.y, cell, xmin, ymin, ncx, ncy)  # noqa: E731
+    run()
+    return Workload("neighbour_binning", run, float(pt.x.size), "particles")
+
+
+def gaussian_exact(n: int = 1_000_000) -> Workload:
+    """The Gaussian pulse's exact pressure and velocity [S21] at n scattered points."""
+    g = GaussianPulse()
+    rng = np.random.default_rng(2)
+    x = rng.uniform(g.domain.xmin, g.domain.xmax, n)
+    y = rng.uniform(g.domain.ymin, g.domain.ymax, n)
+    g.exact(x, y, 0.02)
+    return Workload("gaussian_exact", lambda: g.exact(x, y, 0.02), float(n), "points")
+
+
+def method_steps(method: str, n_points: float, steps: int = 5, **disc) -> tuple[Workload, object]:
+    """``steps`` time steps of a full solver on a Gaussian pulse of about ``n_points`` points
+    (dx 0.12, h/dx 1.44, C 0.1; the domain is sized to give the count). Work: point-steps."""
+    dx = 0.12
+    half = 0.5 * dx * (np.sqrt(n_points) - 1)
+    g = GaussianPulse(half_width=half)
+    m = get_method(method)(g, resolve_discretisation(g, dx=dx, **disc))
+    m.advance_to(m.disc.dt)  # JIT warm
+
+    def run():
+        m.advance_to((m.step + steps) * m.disc.dt)
+    return Workload(f"{method}_step", run, float(m.info["n_points"] * steps), "point-steps"), m
+
+
+def small_run() -> Workload:
+    """A whole small case end to end: set-up, 50 sph steps, errors against the exact solution."""
+    from ..study.case import run_case
+
+    g = GaussianPulse()
+    disc = resolve_discretisation(g, dx=0.4, cfl=0.1)
+    t = 50 * disc.dt
+    run_case(g, "sph", disc, [t], keep_fields=False)
+    return Workload("small_run", lambda: run_case(g, "sph", disc, [t], keep_fields=False), 1.0,
+                    "runs")
+
+
+def calibration(n: int = 1 << 20) -> Workload:
+    """Machine speed reference for the CI guard: a numpy sort (compute) and copy (memory),
+    none of our code, so a change of ours cannot move it."""
+    a = np.random.default_rng(3).random(n)
+    b = np.empty(8 * n)
+    big = np.random.default_rng(4).random(8 * n)
+
+    def run():
+        np.sort(a)
+        np.copyto(b, big)
+    run()
+    return Workload("calibration", run, 1.0, "rounds")

@@ -1,0 +1,248 @@
+"""Standard SPH for linear acoustics [S4]-[S12] behind the Method interface.
+
+The Python class owns set-up, boundaries and the leap-frog loop [S10]; the arithmetic is in
+numba (:mod:`methods.sph_ops`). Corrective SPH reuses all of it and overrides the two rates.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from problems import Problem
+
+from . import ops as sph_ops
+from ..base import Discretisation, Fields, Method, Samples, timed
+from .kernels import KERNELS, get_kernel
+from ..layouts import perturb, regular_lattice
+from .neighbours import NeighbourList, cell_order
+
+CONTINUITY_FORMS = ("rho", "rho0")
+
+
+class ParticleBoundary:
+    """The problem's declarative boundary realised on particles (SPEC §6).
+
+    Classified on the regular lattice (driven and copied particles stay regular [S23]):
+    driven: particles with ``x <= driven_x_max`` (fields set from the exact solution);
+    ghosts: copied side particles beyond the copy rows; movable: all others.
+    After :meth:`pair_ghosts`, ghost ``dst[k]`` copies the fields of ``src[k]``: on the regular
+    lattice the partner in the same column on the bottom (top) interior row; on perturbed
+    layouts the interior particle nearest to that lattice point.
+    """
+
+    def __init__(self, problem: Problem, x: np.ndarray, y: np.ndarray, dx: float):
+        b = problem.boundary
+        tol = 1e-9 * dx
+        n = x.size
+        self.driven_mask = (x <= b.driven_x_max + tol) if b.driven_x_max is not None else np.zeros(n, bool)
+        self.ghost_mask = np.zeros(n, bool)
+        self.target_y = np.zeros(n)
+        if b.copy_rows is not None:
+            lo, hi = b.copy_rows
+            top = np.max(y[y <= hi + tol])
+            below, above = (y < lo - tol), (y > hi + tol)
+            self.ghost_mask = (below | above) & ~self.driven_mask
+            self.target_y = np.where(below, lo, top)
+        self.src = np.zeros(0, np.int64)
+
+    def permute(self, order: np.ndarray) -> None:
+        """Follow a reordering of the particles (``new[k] = old[order[k]]``)."""
+        self.driven_mask = self.driven_mask[order]
+        self.ghost_mask = self.ghost_mask[order]
+        self.target_y = self.target_y[order]
+
+    @property
+    def movable(self) -> np.ndarray:
+        return ~(self.driven_mask | self.ghost_mask)
+
+    @property
+    def driven(self) -> np.ndarray:
+        return np.flatnonzero(self.driven_mask)
+
+    @property
+    def dst(self) -> np.ndarray:
+        return np.flatnonzero(self.ghost_mask).astype(np.int64)
+
+    def pair_ghosts(self, x: np.ndarray, y: np.ndarray) -> None:
+        """Partner of each ghost: the interior particle nearest to (x_ghost, copy row)."""
+        dst = self.dst
+        if dst.size == 0:
+            return
+        interior = np.flatnonzero(self.movable)
+        tree = cKDTree(np.column_stack([x[interior], y[interior]]))
+        _, k = tree.query(np.column_stack([x[dst], self.target_y[dst]]))
+        self.src = interior[k].astype(np.int64)
+
+
+class SPH(Method):
+    """Standard SPH: continuity [S6]/[S7], symmetric momentum [S8], leap-frog [S10].
+
+    Truncated edges are free surfaces (no treatment); particles move with the flow [S4].
+    """
+
+    name = "sph"
+    layouts = ("regular", "perturbed")
+    options = ("kernel", "continuity")
+    #: skin of the neighbour list in units of dx [S11]
+    skin_factor = 0.05
+
+    @classmethod
+    def check(cls, problem: Problem, disc: Discretisation) -> None:
+        super().check(problem, disc)
+        get_kernel(disc.kernel)
+        if disc.continuity not in CONTINUITY_FORMS:
+            raise ValueError(f"unknown continuity form {disc.continuity!r}; valid choices: "
+                             f"{', '.join(CONTINUITY_FORMS)}")
+
+    @classmethod
+    def lattice_gradient_symbol(cls, kx, ky, disc: Discretisation) -> np.ndarray:
+        """``K(k) = -sum_s dx^2 sin(k.s) F(|s|) s`` over the lattice vectors s in the support:
+        the symbol of both [S6] and [S8] linearised on the regular lattice (there
+        ``sum_s grad W = 0``, so sum and difference forms agree). ``K -> M k`` as ``k -> 0``."""
+        kern = get_kernel(disc.kernel)
+        n = int(np.ceil(kern.support * disc.h / disc.dx))
+        i = np.arange(-n, n + 1) * disc.dx
+        sx, sy = (a.ravel() for a in np.meshgrid(i, i, indexing="ij"))
+        r = np.hypot(sx, sy)
+        keep = (r > 0) & (r < kern.support * disc.h)
+        sx, sy, r = sx[keep], sy[keep], r[keep]
+        w = disc.dx**2 * kern.dwdr(r, disc.h) / r
+        kx, ky = np.asarray(kx, float), np.asarray(ky, float)
+        phase = np.sin(np.multiply.outer(kx, sx) + np.multiply.outer(ky, sy)) * w
+        return -np.stack([phase @ sx, phase @ sy])
+
+    @classmethod
+    def symbol(cls, kx, ky, disc: Discretisation) -> np.ndarray:
+        return cls.lattice_gradient_symbol(kx, ky, disc)
+
+    # -- set-up ---------------------------------------------------------------------------
+    def _setup(self) -> None:
+        pb, d = self.problem, self.disc
+        med = pb.medium
+        self.kernel = KERNELS[d.kernel]
+        x, y = regular_lattice(pb.domain, d.dx)
+        self.bnd = ParticleBoundary(pb, x, y, d.dx)
+        if d.layout == "perturbed":
+            x, y = perturb(x, y, self.bnd.movable, d.delta, d.dx, d.seed)
+        # cell order gives memory locality in the pair loops
+        order = cell_order(x, y, self.kernel.support * d.h)
+        x, y = np.ascontiguousarray(x[order]), np.ascontiguousarray(y[order])
+        self.bnd.permute(order)
+        self.bnd.pair_ghosts(x, y)
+        self._driven, self._src, self._dst = self.bnd.driven, self.bnd.src, self.bnd.dst
+        # rates only where the boundaries do not overwrite them (ghosts are half a plane wave)
+        self._active = np.flatnonzero(self.bnd.movable).astype(np.int64)
+        self.x, self.y = x, y
+        n = x.size
+        self.mass = np.full(n, med.rho0 * d.dx**2)
+        e0 = pb.exact(x, y, 0.0)
+        self.rho = np.ascontiguousarray(e0.rho)
+        self.u, self.v = np.ascontiguousarray(e0.u), np.ascontiguousarray(e0.v)
+        self.drho = np.zeros(n)
+        self.vol, self.pterm = np.zeros(n), np.zeros(n)
+        self.ax, self.ay = np.zeros(n), np.zeros(n)
+        with timed(self.timings, "neighbour"):
+            self.nl = NeighbourList(x, y, self.kernel.support * d.h, self.skin_factor * d.dx)
+        self._on_rebuild()
+        # [S10] Euler half step: u^{1/2} = u^0 + dt/2 a(rho'^0, x^0)
+        self._acceleration()
+        sph_ops.kick(self.u, self.v, self.ax, self.ay, 0.5 * d.dt)
+        self._impose_velocity(0.5 * d.dt)
+        self.info = {"n_points": int(n), "mean_neighbours": self.nl.mean_neighbours,
+                     "pairs": int(self.nl.offsets[-1]), "n_driven": int(self._driven.size),
+                     "n_copied": int(self._dst.size)}
+
+    def _on_rebuild(self) -> None:
+        """Hook for quantities that live with the neighbour list (csph's matrices)."""
+
+    # -- the two rates: the physics a subclass may replace ---------------------------------
+    def _continuity(self) -> None:
+        """drho = D(u, x) [S6]/[S7]; uses vol from the last :meth:`_acceleration` (same rho')."""
+        d, med = self.disc, self.problem.medium
+        sph_ops.continuity_rate(self.x, self.y, self.u, self.v, self.rho, self.vol,
+                                self.nl.offsets, self.nl.nbrs, self.kernel.kid, d.h, med.rho0,
+                                d.continuity == "rho", self._active, self.drho)
+
+    def _acceleration(self) -> None:
+        """(ax, ay) = a(rho', x) [S8]; refreshes the per-particle terms for rho'."""
+        d, med = self.disc, self.problem.medium
+        sph_ops.particle_terms(self.rho, self.mass, med.rho0, med.c0**2, self.vol, self.pterm)
+        sph_ops.acceleration(self.x, self.y, self.pterm, self.mass, self.nl.offsets, self.nl.nbrs,
+                             self.kernel.kid, d.h, self._active, self.ax, self.ay)
+
+    # -- boundaries -----------------------------------------------------------------------
+    def _impose_density(self, t: float) -> None:
+        dr = self._driven
+        if dr.size:
+            self.rho[dr] = self.problem.exact(self.x[dr], self.y[dr], t).rho
+        sph_ops.copy_from(self.rho, self._src, self._dst)
+
+    def _impose_velocity(self, t: float, u: np.ndarray | None = None,
+                         v: np.ndarray | None = None) -> None:
+        u = self.u if u is None else u
+        v = self.v if v is None else v
+        dr = self._driven
+        if dr.size:
+            e = self.problem.exact(self.x[dr], self.y[dr], t)
+            u[dr], v[dr] = e.u, e.v
+        sph_ops.copy_from(u, self._src, self._dst)
+        sph_ops.copy_from(v, self._src, self._dst)
+
+    # -- time stepping --------------------------------------------------------------------
+    def _step(self) -> None:
+        """rho'^{n+1} = rho'^n + dt D(u^{n+1/2}, x^n); x^{n+1} = x^n + dt u^{n+1/2};
+        u^{n+3/2} = u^{n+1/2} + dt a(rho'^{n+1}, x^{n+1})  [S10]."""
+        dt = self.disc.dt
+        self._continuity()
+        sph_ops.drift(self.x, self.y, self.rho, self.u, self.v, self.drho, dt)
+        self.step += 1
+        t1 = self.step * dt
+        self._impose_density(t1)
+        if self.nl.stale(self.x, self.y):
+            # acoustic displacements are tiny: a stale list usually means a blow-up
+            self._check_finite(self.rho * self.problem.medium.c0**2)
+            with timed(self.timings, "neighbour"):
+                self.nl.build(self.x, self.y)
+            self._on_rebuild()
+        self._acceleration()
+        sph_ops.kick(self.u, self.v, self.ax, self.ay, dt)
+        self._impose_velocity(t1 + 0.5 * dt)
+
+    def advance_to(self, t: float) -> Fields:
+        target = self.steps_for(t)
+        c2 = self.problem.medium.c0**2
+        with timed(self.timings, "step"):
+            while self.step < target:
+                n = min(self.check_every, target - self.step)
+                for _ in range(n):
+                    self._step()
+                m = sph_ops.max_abs(self.rho) * c2
+                if not m <= self.blowup_limit():
+                    self._check_finite(self.rho * c2)
+        self.info["neighbour_builds"] = self.nl.builds
+        return self.fields()
+
+    def fields(self) -> Fields:
+        """Fields at t_n with synchronised velocities ``u^n = u^{n+1/2} - dt/2 a^n`` [S10]."""
+        dt, c0 = self.disc.dt, self.problem.medium.c0
+        tn = self.step * dt
+        u = self.u - 0.5 * dt * self.ax
+        v = self.v - 0.5 * dt * self.ay
+        self._impose_velocity(tn, u, v)
+        x, y = self.x.copy(), self.y.copy()
+        p = self.rho * c0**2
+        return Fields(step=self.step, t=tn, p=Samples(x, y, tn, p), u=Samples(x, y, tn, u),
+                      v=Samples(x, y, tn, v), rho=Samples(x, y, tn, self.rho.copy()))
+
+    def energy(self) -> float:
+        """Acoustic energy ``sum V_i (p'_i^2/(2 rho0 c0^2) + rho0 |u_i|^2/2)`` at t_n
+        (synchronised velocities), what the adjoint pair [S6]/[S8] conserves up to O(dt^2)."""
+        med = self.problem.medium
+        f = self.fields()
+        vol = self.mass / (med.rho0 + self.rho)
+        return float(np.sum(vol * (f.p.values**2 / (2 * med.rho0 * med.c0**2)
+                                   + 0.5 * med.rho0 * (f.u.values**2 + f.v.values**2))))
+
+    def momentum(self) -> np.ndarray:
+        """Total momentum ``sum m_i u_i`` at the half step (what [S8] conserves exactly)."""
+        return np.array([np.sum(self.mass * self.u), np.sum(self.mass * self.v)])

@@ -1,0 +1,198 @@
+"""Corrective SPH [S13]-[S16]: exact linear operators, stability, conservation, accuracy."""
+import numpy as np
+import pytest
+
+from harness.analysis.norms import error_norms
+from methods import csph_ops, get_method, resolve_discretisation, sph_ops
+from methods.sph.kernels import KERNELS
+from methods.layouts import perturb, regular_lattice
+from methods.sph.neighbours import build_csr
+from problems import Domain, GaussianPulse
+
+
+def linear_operators(delta, seed=0, kernel="cubic", h_ratio=1.44):
+    """[S14] gradient of p' = a + g.x and [S15] divergence of u = b + G x on a square patch
+    with free edges and corners; standard SPH's [S8]/[S6] on the same particles."""
+    dx, rho0, c2 = 0.1, 1.2, 2.0
+    h = h_ratio * dx
+    x, y = regular_lattice(Domain(0, 2, 0, 2), dx)
+    if delta:
+        x, y = perturb(x, y, np.ones(x.size, bool), delta, dx, seed)
+    off, nb = build_csr(x, y, 2 * h)
+    kid, n = KERNELS[kernel].kid, x.size
+    rng = np.random.default_rng(seed)
+    rho = rng.uniform(-0.01, 0.01, n)  # any positive densities: V_j = m_j/rho_j varies
+    mass = np.full(n, rho0 * dx * dx)
+    vol, pterm = np.empty(n), np.empty(n)
+    sph_ops.particle_terms(rho, mass, rho0, c2, vol, pterm)
+    L, use = np.empty((n, 3)), np.empty(n, bool)
+    csph_ops.correction_matrices(x, y, vol, off, nb, kid, h, 1e-3, L, use)
+    g = np.array([0.7, -0.4])
+    lin = 3.0 + g[0] * x + g[1] * y  # p' = c2 rho'(lin): we need rho' = lin / c2 ...
+    # ... but the densities are fixed above; the operators take p' = c2 rho' from rho, so
+    # build the momentum rate from a second density array carrying the linear pressure.
+    rho_p = lin / c2
+    ax, ay = np.empty(n), np.empty(n)
+    L2, use2 = np.empty((n, 3)), np.empty(n, bool)
+    csph_ops.acceleration_corrected(x, y, rho_p, vol, off, nb, kid, h, rho0, c2, 1e-3, L2, use2,
+                                    ax, ay)
+    assert np.array_equal(L, L2) and np.array_equal(use, use2)  # fused pass, same matrices
+    grad = -(rho0 + rho_p)[:, None] * np.column_stack([ax, ay])
+    G = np.array([[0.3, 0.5], [-0.2, 0.9]])
+    u = 1.0 + G[0, 0] * x + G[0, 1] * y
+    v = -2.0 + G[1, 0] * x + G[1, 1] * y
+    d = np.empty(n)
+    every = np.arange(n)
+    csph_ops.continuity_rate(x, y, u, v, rho, vol, off, nb, kid, h, rho0, True, L,
+                             np.zeros((n, 2)), 0.0, every, d)
+    div = -d / (rho0 + rho)
+    # the consistent form's fused pass (interior everywhere: corrected at edges too) and its
+    # continuity rate with the density diffusion on, fed the linear density's gradients
+    L3, use3, g_rho = np.empty((n, 3)), np.empty(n, bool), np.empty((n, 2))
+    ax3, ay3 = np.empty(n), np.empty(n)
+    pterm3 = np.empty(n)
+    sph_ops.particle_terms(rho_p, mass, rho0, c2, np.empty(n), pterm3)
+    csph_ops.acceleration_consistent(x, y, rho_p, pterm3, vol, mass, off, nb, kid, h, rho0, c2,
+                                     1e-3, np.ones(n, bool), L3, use3, g_rho, ax3, ay3)
+    assert np.array_equal(L3, L2) and np.array_equal(use3, use2)
+    grad3 = -(rho0 + rho_p)[:, None] * np.column_stack([ax3, ay3])
+    d3 = np.empty(n)
+    # diffusion of rho' = rho_p with its own (exact) corrected gradients: D = 0 identically
+    csph_ops.continuity_rate(x, y, u, v, rho_p, vol, off, nb, kid, h, rho0, False, L, g_rho,
+                             0.5, every, d3)
+    div3 = -d3 / rho0
+    # standard SPH on the same particles (sum-form gradient, difference-form divergence)
+    sph_ops.particle_terms(rho_p, mass, rho0, c2, np.empty(n), pterm)
+    sph_ops.acceleration(x, y, pterm, mass, off, nb, kid, h, every, ax, ay)
+    grad_sph = -(rho0 + rho_p)[:, None] * np.column_stack([ax, ay])
+    sph_ops.continuity_rate(x, y, u, v, rho, vol, off, nb, kid, h, rho0, True, every, d)
+    div_sph = -d / (rho0 + rho)
+    edge = (np.minimum.reduce([x, 2 - x, y, 2 - y]) < 2 * h)
+    return dict(grad=grad, div=div, g=g, trG=np.trace(G), use=use, edge=edge,
+                grad_sph=grad_sph, div_sph=div_sph, grad3=grad3, div3=div3,
+                g_rho=g_rho, g_rho_exact=g / c2)
+
+
+@pytest.mark.parametrize("delta", [0.0, 0.10])
+@pytest.mark.parametrize("kernel", ["cubic", "wendland"])
+def test_corrected_operators_exact_for_linear_fields(delta, kernel):
+    r = linear_operators(delta, seed=4, kernel=kernel)
+    assert r["use"].all()  # every M_i invertible on this patch, corners included
+    gn = np.linalg.norm(r["g"])
+    assert np.max(np.linalg.norm(r["grad"] - r["g"], axis=1)) <= 1e-10 * gn
+    assert np.max(np.abs(r["div"] - r["trG"])) <= 1e-10 * abs(r["trG"])
+    # the consistent form: same gradient, and the diffusion leaves the divergence exact
+    assert np.max(np.linalg.norm(r["grad3"] - r["g"], axis=1)) <= 1e-10 * gn
+    assert np.max(np.linalg.norm(r["g_rho"] - r["g_rho_exact"], axis=1)) <= 1e-10 * gn / 2.0
+    assert np.max(np.abs(r["div3"] - r["trG"])) <= 1e-10 * abs(r["trG"])
+    # the standard operators are not: at free edges they miss most of the gradient
+    err_sph = np.linalg.norm(r["grad_sph"] - r["g"], axis=1) / gn
+    assert np.max(err_sph[r["edge"]]) > 0.1
+    assert np.max(np.abs(r["div_sph"] - r["trG"])[r["edge"]]) > 0.1 * abs(r["trG"])
+
+
+def run(method, dx, t_out, **kw):
+    g = GaussianPulse()
+    m = get_method(method)(g, resolve_discretisation(g, dx=dx, **kw))
+    out = []
+    for t in t_out:
+        f = m.advance_to(t)
+        out.append((error_norms(g, f)["eps_pre"], m.energy()))
+    return m, out
+
+
+@pytest.mark.parametrize("layout, delta", [("regular", 0.0), ("perturbed", 0.10)])
+def test_long_run_energy_bounded(layout, delta):
+    """The default (consistent) form on the Gaussian pulse to 0.045 s at dx 0.06, C 0.1 (the
+    front reaches the free edges at 0.047 s). Growth bound: E(t)/E(0) - 1 <= 1e-3, the
+    leap-frog's bounded oscillation O((C k dx)^2/8) at C 0.1; between samples the energy
+    rises by no more than 1e-4 of E(0); the diffusion's loss stays below a few per cent (its
+    O(delta h^3 k^4 c0 t) damping; 1.2 % measured)."""
+    g = GaussianPulse()
+    m = get_method("csph")(g, resolve_discretisation(g, dx=0.06, layout=layout, delta=delta,
+                                                     seed=1))
+    e0 = m.energy()
+    rel = []
+    for t in np.linspace(0.005, 0.045, 9):
+        m.advance_to(t)
+        rel.append(m.energy() / e0 - 1)
+    print(f"csph {layout} dx=0.06: E/E0-1 = {np.round(rel, 6).tolist()}, {m.info}")
+    assert max(rel) <= 1e-3
+    assert np.all(np.diff(rel) <= 1e-4)
+    assert rel[-1] >= -0.03
+    assert m.info["n_fallback"] == 0
+    # the edge band (support radius 2h = 2.88 dx: 3 rows) of a 533 x 533 cloud is standard
+    assert m.info["corrected_fraction"] == pytest.approx((1 - 2 * 3 / 533) ** 2, abs=0.01)
+
+
+def test_consistent_pair_needs_its_diffusion():
+    """Without the density diffusion the consistent pair grows on a perturbed layout (its
+    non-adjoint part feeds particle noise): more energy at 0.045 s than at the start, where
+    the stabilised run has less. dx 0.12, 10 %."""
+    g = GaussianPulse()
+    out = {}
+    for nu in (0.0, None):
+        m = get_method("csph")(g, resolve_discretisation(g, dx=0.12, layout="perturbed",
+                                                         delta=0.1, seed=0, diffusion=nu))
+        e0 = m.energy()
+        m.advance_to(0.045)
+        out[nu] = m.energy() / e0 - 1
+    print(f"E(0.045)/E(0) - 1: delta 0 {out[0.0]:.4f}, delta 0.1 {out[None]:.4f}")
+    assert out[0.0] > 1e-2 and out[None] < 0
+
+
+def test_adjoint_forms_conserve_energy():
+    """The two adjoint pairs are stable by construction: the energy stays within the
+    leap-frog's O(dt^2) oscillation through several reflections off the free edges; the
+    divergence form also conserves momentum to round-off."""
+    g = GaussianPulse()
+    for form in ("gradient", "divergence"):
+        m = get_method("csph")(g, resolve_discretisation(g, dx=0.24, layout="perturbed",
+                                                         delta=0.1, seed=2, correction=form))
+        e0 = m.energy()
+        m.advance_to(0.2)
+        assert abs(m.energy() / e0 - 1) <= 1e-3, form
+        assert m.info["diffusion_delta"] == 0.0
+    assert m.info["momentum_drift_rel"] <= 1e-13
+
+
+def test_less_sensitive_to_perturbation_than_sph():
+    """csph's 10 %-perturbed error stays closer to its regular-layout error than sph's does
+    (dx 0.24, t = 0.04 s, two seeds; results/table9 has dx 0.12 and 0.06 over five seeds)."""
+    res = {}
+    for method in ("sph", "csph"):
+        reg = run(method, 0.24, [0.04])[1][0][0]
+        pert = [run(method, 0.24, [0.04], layout="perturbed", delta=0.1, seed=s)[1][0][0]
+                for s in (1, 2)]
+        res[method] = (reg, np.mean(pert), np.std(pert))
+        print(f"{method}: regular {reg:.5f}, 10 % mean {np.mean(pert):.5f} +- {np.std(pert):.5f}")
+    ratio = {k: v[1] / v[0] for k, v in res.items()}
+    assert ratio["csph"] < ratio["sph"]
+    assert res["csph"][1] < res["sph"][1]  # and more accurate there outright
+    assert all(v[2] < 0.05 * v[1] for v in res.values())  # seeds agree
+
+
+def test_bad_correction_refused():
+    g = GaussianPulse()
+    with pytest.raises(ValueError, match="valid choices: consistent, gradient, divergence"):
+        get_method("csph")(g, resolve_discretisation(g, correction="both"))
+    with pytest.raises(ValueError, match="belongs to the consistent csph form"):
+        get_method("csph")(g, resolve_discretisation(g, correction="gradient", diffusion=0.1))
+    with pytest.raises(ValueError, match="must lie in"):
+        get_method("csph")(g, resolve_discretisation(g, diffusion=-1.0))
+
+
+def test_near_singular_matrices_fall_back_to_standard_operators():
+    """Particles on one line (a degenerate neighbourhood: M_i has rank 1) take L_i = I and
+    are not counted as corrected; a full 2D patch beside them is corrected everywhere."""
+    dx, h = 0.1, 0.144
+    x1 = np.arange(20) * dx
+    x2, y2 = regular_lattice(Domain(0, 1, 5, 6), dx)
+    x, y = np.concatenate([x1, x2]), np.concatenate([np.zeros(20), y2])
+    off, nb = build_csr(x, y, 2 * h)
+    n = x.size
+    L, use = np.empty((n, 3)), np.empty(n, bool)
+    csph_ops.correction_matrices(x, y, np.full(n, dx * dx), off, nb, KERNELS["cubic"].kid, h,
+                                 1e-3, L, use)
+    assert not use[:20].any() and np.array_equal(L[:20], np.tile([1.0, 0.0, 1.0], (20, 1)))
+    assert use[20:].all()

@@ -1,0 +1,234 @@
+"""Study framework (issue 5): quick studies, case store, resume after SIGKILL, Dask, report."""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from harness.cli import main
+from harness.study.store import CaseStore
+from harness.studies import STUDIES
+from harness.study.runner import CaseSpec, Study, report_study, run_study
+
+ROOT = Path(__file__).resolve().parents[2]
+TIMING = ("wall", "cpu")
+
+
+def numbers(csv: Path) -> pd.DataFrame:
+    """A runs.csv without its timing columns (wall/CPU seconds differ run to run)."""
+    df = pd.read_csv(csv)
+    return df[[c for c in df.columns if not c.startswith(TIMING)]]
+
+
+def harness_cmd(*args: str) -> list[str]:
+    return [sys.executable, "-c", "import sys; from harness.cli import main; sys.exit(main())",
+            *args]
+
+
+@pytest.fixture(scope="module")
+def table9_ref(tmp_path_factory) -> Path:
+    """table9 --quick through the local process pool (2 workers), timed for the CI budget."""
+    out = tmp_path_factory.mktemp("ref") / "table9"
+    t0 = time.perf_counter()
+    assert main(["study", "table9", "--quick", "--out", str(out), "--jobs", "2"]) == 0
+    out.joinpath("elapsed").write_text(f"{time.perf_counter() - t0}")
+    return out
+
+
+def test_table9_quick_has_every_row(table9_ref):
+    rows = pd.read_csv(table9_ref / "runs.csv")
+    assert float((table9_ref / "elapsed").read_text()) < 180
+    assert (rows["status"] == "done").all()
+    spec = STUDIES["table9"].cases(True)
+    assert len(rows) == 2 * len(spec)  # two output times per case
+    for m in ("sph", "csph", "fdtd"):
+        for dx in (0.32, 0.24):
+            for d in ((0.0,) if m == "fdtd" else (0.0, 0.05, 0.10)):
+                for t in (0.02, 0.04):
+                    sel = rows[(rows.method == m) & (rows.dx == dx) & (rows.delta == d) & (rows.t == t)]
+                    assert len(sel) == (1 if d == 0 else 2), (m, dx, d, t)
+    # the table is the mean / sample std over seeds of the tidy rows, recomputed here
+    tab = pd.read_csv(table9_ref / "table9.csv")
+    sel = rows[(rows.method == "csph") & (rows.dx == 0.24) & (rows.delta == 0.10) & (rows.t == 0.04)]
+    r = tab[(tab.method == "csph") & (tab.dx == 0.24) & (tab.delta == 0.10) & (tab.t == 0.04)].iloc[0]
+    assert r.eps_pre_mean == pytest.approx(np.mean(sel.eps_pre), rel=1e-9)
+    assert r.eps_pre_std == pytest.approx(np.std(sel.eps_pre, ddof=1), rel=1e-6)
+    md = (table9_ref / "table9.md").read_text()
+    fdtd = [line for line in md.splitlines() if line.startswith("| fdtd")]
+    assert len(fdtd) == 2 and all(line.count("n/a") == 4 for line in fdtd)
+    for f in ("table9.png", "table9.svg", "meta.json"):
+        assert (table9_ref / f).stat().st_size > 0
+
+
+def test_convergence_quick(tmp_path):
+    out = tmp_path / "convergence"
+    t0 = time.perf_counter()
+    assert main(["study", "convergence", "--quick", "--out", str(out), "--jobs", "2"]) == 0
+    assert time.perf_counter() - t0 < 180
+    rows = pd.read_csv(out / "runs.csv")
+    assert (rows["status"] == "done").all()
+    assert len(rows) == 2 * (2 * 3 * 3 + 3)  # (sph, csph) x 3 layouts x 3 dx + fdtd x 3 dx
+    orders = pd.read_csv(out / "orders.csv")
+    for o in orders.itertuples():  # the fit, recomputed from the tidy rows
+        g = rows[(rows.method == o.method) & (rows.delta == o.delta) & (rows.t == o.t)]
+        slope = np.polyfit(np.log(g.dx), np.log(g.eps_pre), 1)[0]
+        assert o.order == pytest.approx(slope, rel=1e-8)
+    # Yee is second order; these coarse levels (2-8 points per pulse half-width) are not yet
+    # asymptotic, so only a clearly super-linear rate is asserted here
+    fd = orders[(orders.method == "fdtd") & (orders.t == 0.02)].order.iloc[0]
+    assert 1.5 < fd < 2.3
+    for f in ("orders.md", "convergence.png", "convergence.svg"):
+        assert (out / f).exists()
+
+
+def test_resume_after_sigkill(tmp_path):
+    """SIGKILL part-way, truncate one finished record, --resume: the finished cases are not
+    recomputed, the truncated one is, and the result equals an uninterrupted run's."""
+    ref = tmp_path / "ref"
+    assert main(["study", "sweep-dx", "--quick", "--out", str(ref)]) == 0
+    out = tmp_path / "killed"
+    proc = subprocess.Popen(harness_cmd("study", "sweep-dx", "--quick", "--out", str(out)),
+                            cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    cases = out / "cases"
+    deadline = time.time() + 240
+    while time.time() < deadline and len(list(cases.glob("*.json"))) < 2:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done = {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in cases.glob("*.json")}
+    n_all = len(STUDIES["sweep-dx"].cases(True))
+    assert 2 <= len(done) < n_all, "the study must be killed part-way"
+    assert not (out / "runs.csv").exists()
+    # a truncated record is detected and recomputed, never read as data
+    victim = sorted(done)[0]
+    (cases / victim).write_bytes(done[victim][0][:50])
+    res = subprocess.run(harness_cmd("study", "sweep-dx", "--quick", "--out", str(out), "--resume"),
+                         cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    assert f"{len(done) - 1} already stored" in res.stderr
+    assert "unreadable" in res.stderr or "corrupt" in res.stderr
+    for name, (data, mtime) in done.items():
+        if name != victim:  # finished cases were not recomputed
+            assert (cases / name).read_bytes() == data
+            assert (cases / name).stat().st_mtime_ns == mtime
+    assert json.loads((cases / victim).read_text())["status"] == "done"
+    pd.testing.assert_frame_equal(numbers(out / "runs.csv"), numbers(ref / "runs.csv"))
+    for f in ("sweep_dx.csv", "sweep_dx.md"):
+        assert (out / f).read_bytes() == (ref / f).read_bytes()
+
+
+def test_dask_local_cluster_gives_the_same_values(table9_ref, tmp_path):
+    out = tmp_path / "table9"
+    assert main(["study", "table9", "--quick", "--out", str(out), "--executor", "dask",
+                 "--jobs", "2"]) == 0
+    pd.testing.assert_frame_equal(numbers(out / "runs.csv"), numbers(table9_ref / "runs.csv"))
+    assert (out / "table9.csv").read_bytes() == (table9_ref / "table9.csv").read_bytes()
+    recs = [json.loads(p.read_text()) for p in (out / "cases").glob("*.json")]
+    assert {r["worker"]["executor"] for r in recs} == {"dask"}
+
+
+def _toy_cases(quick: bool) -> list[CaseSpec]:
+    return [CaseSpec("gaussian", "sph", {"dx": 0.4}, (0.004,)),
+            CaseSpec("gaussian", "sph", {"dx": 0.4, "cfl": 6.0}, (0.04,)),      # blows up
+            CaseSpec("gaussian", "fdtd", {"dx": 0.4}, (0.004,), {"A": "one"})]  # raises in set-up
+
+
+def test_failures_are_stored_and_the_study_carries_on(tmp_path, monkeypatch):
+    toy = Study("toy", "a case that works, one that diverges, one that raises", _toy_cases,
+                lambda data: [])
+    monkeypatch.setitem(STUDIES, "toy", toy)
+    run_study(toy, tmp_path)
+    rows = pd.read_csv(tmp_path / "runs.csv")
+    assert list(rows.status) == ["done", "diverged", "failed"]
+    assert rows.error.iloc[1].startswith("diverged at step")
+    assert isinstance(rows.error.iloc[2], str) and rows.error.iloc[2]
+    assert np.isfinite(rows.eps_pre.iloc[0]) and rows.eps_pre.iloc[1:].isna().all()
+
+
+def test_bad_study_arguments_are_refused(tmp_path, capsys):
+    assert main(["study", "nope", "--out", str(tmp_path)]) == 2
+    assert "valid choices: table9" in capsys.readouterr().err
+    assert main(["study", "cputime", "--quick", "--jobs", "2", "--out", str(tmp_path)]) == 2
+    assert "serially" in capsys.readouterr().err
+    assert main(["study", "table9", "--executor", "mpi", "--out", str(tmp_path)]) == 2
+    assert "valid choices: local, dask" in capsys.readouterr().err
+    assert main(["report", str(tmp_path / "missing")]) == 2
+    assert not list(tmp_path.iterdir())
+
+
+def test_store_rejects_records_that_are_not_its_own(tmp_path):
+    store = CaseStore(tmp_path)
+    rec = {"format": 1, "key": "abc", "spec": {}, "status": "done", "rows": [],
+           "provenance": {}, "worker": {}}
+    store.save(rec)
+    assert store.load("abc") == rec
+    (tmp_path / "abd.json").write_text((tmp_path / "abc.json").read_text())  # wrong key inside
+    assert store.load("abd") is None
+    (tmp_path / "abc.json").write_text("{\"format\": 1, \"key\": \"abc\"")  # truncated
+    assert store.load("abc") is None
+
+
+COMMITTED = sorted(p.parent.name for p in (ROOT / "results").glob("*/meta.json")
+                   if "study" in json.loads(p.read_text()))
+
+
+def test_full_size_results_are_committed():
+    assert {"table9", "convergence", "snapshots", "cputime", "taguchi", "sweep-cfl", "sweep-ratio",
+            "sweep-dx"} <= set(COMMITTED)
+
+
+@pytest.mark.parametrize("name", COMMITTED)
+def test_report_reproduces_committed_tables(name, tmp_path):
+    src = ROOT / "results"
+    meta = json.loads((src / name / "meta.json").read_text())
+    assert meta["quick"] is False and meta["status"] == "finished"
+    work = tmp_path / "results"
+    shutil.copytree(src / name, work / name)
+    store = (src / name / meta["store"]).resolve()
+    shutil.copytree(store, (work / name / meta["store"]).resolve(), dirs_exist_ok=True)
+    report_study(work / name)
+    tables = [p for p in (src / name).iterdir() if p.suffix in (".csv", ".md")]
+    assert len(tables) >= 2
+    for p in tables:
+        assert (work / name / p.name).read_bytes() == p.read_bytes(), p.name
+
+
+def test_refresh_only_one_method_keeps_the_others_records(tmp_path, monkeypatch):
+    """``--only csph`` after a code change: csph cases are recomputed under the new code
+    version, the sph case keeps its earlier record (same key, same numbers), and runs.csv says
+    which code computed each row. Bad requests are refused before any work."""
+    import harness.study.runner as hs
+
+    cases = lambda quick: [CaseSpec("gaussian", "sph", {"dx": 0.4}, (0.004,)),  # noqa: E731
+                           CaseSpec("gaussian", "csph", {"dx": 0.4}, (0.004,))]
+    toy = Study("toy2", "one sph and one csph case", cases, lambda data: [])
+    monkeypatch.setitem(STUDIES, "toy2", toy)
+    with pytest.raises(ValueError, match="needs the study's earlier run"):
+        run_study(toy, tmp_path, resume=True, only=("csph",))
+    run_study(toy, tmp_path)
+    first = json.loads((tmp_path / "meta.json").read_text())["cases"]
+    with pytest.raises(ValueError, match="has no fdtd cases; its methods: csph, sph"):
+        run_study(toy, tmp_path, resume=True, only=("fdtd",))
+    old = hs.code_version()
+    monkeypatch.setattr(hs, "code_version", lambda: old + "-changed")
+    run_study(toy, tmp_path, resume=True, only=("csph",))
+    second = json.loads((tmp_path / "meta.json").read_text())
+    assert second["cases"][0]["key"] == first[0]["key"]  # sph kept
+    assert second["cases"][1]["key"] != first[1]["key"]  # csph recomputed
+    assert second["refreshed_methods"] == ["csph"]
+    rows = pd.read_csv(tmp_path / "runs.csv")
+    assert list(rows.code_version) == [old, old + "-changed"]
+    assert rows.correction.isna().iloc[0] and rows.correction.iloc[1] == "consistent"
+    # a full run under the changed code recomputes the sph case as well
+    run_study(toy, tmp_path, resume=True)
+    assert set(pd.read_csv(tmp_path / "runs.csv").code_version) == {old + "-changed"}

@@ -1,0 +1,52 @@
+"""Kernels [S5]: normalisation, second moment, derivative, antisymmetric gradient."""
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from methods.sph.kernels import KERNELS, get_kernel
+
+# 2D second moments  int r^2 W dA  in units of h^2, by hand:
+# cubic: (10/7pi) 2pi [3/28 + 4/35] = 31/49;  Wendland C2: 7/2 * 16 [B(4,5) + 4 B(5,5)] = 5/9
+SECOND_MOMENT = {"cubic": 31 / 49, "wendland": 5 / 9}
+
+
+@pytest.mark.parametrize("name", list(KERNELS))
+@pytest.mark.parametrize("h", [0.05, 0.1728, 1.0])
+def test_normalised_and_second_moment(name, h):
+    k = KERNELS[name]
+    w = lambda r: k.w(np.array([r]), h)[0]
+    kw = dict(points=[h], epsabs=1e-14, epsrel=1e-13, limit=200)
+    m0 = 2 * np.pi * quad(lambda r: w(r) * r, 0, k.support * h, **kw)[0]
+    m2 = 2 * np.pi * quad(lambda r: w(r) * r**3, 0, k.support * h, **kw)[0]
+    assert abs(m0 - 1) <= 1e-12
+    assert abs(m2 / h**2 - SECOND_MOMENT[name]) <= 1e-12
+
+
+@pytest.mark.parametrize("name", list(KERNELS))
+def test_derivative_matches_finite_difference(name):
+    k, h = KERNELS[name], 0.3
+    r = np.linspace(0.01, 2.2 * h, 301)
+    e = 1e-6 * h
+    fd = (k.w(r + e, h) - k.w(r - e, h)) / (2 * e)
+    # central difference error ~ e^2 W'''/6: tiny, except where W''' jumps (q = 1, 2)
+    scale = np.max(np.abs(k.dwdr(r, h)))
+    assert np.max(np.abs(fd - k.dwdr(r, h))) <= 1e-6 * scale
+    assert np.all(k.w(np.array([k.support * h, 3 * h]), h) == 0)
+    assert np.all(k.dwdr(r, h) <= 0)  # monotone: gradient points inward
+
+
+@pytest.mark.parametrize("name", list(KERNELS))
+def test_gradient_antisymmetric(name):
+    k, h = KERNELS[name], 0.2
+    rng = np.random.default_rng(5)
+    xi, xj = rng.uniform(0, 0.5, (2, 1000, 2))
+    def grad(a, b):
+        d = a - b
+        r = np.hypot(d[:, 0], d[:, 1])
+        return (k.dwdr(r, h) / r)[:, None] * d
+    np.testing.assert_array_equal(grad(xi, xj), -grad(xj, xi))
+
+
+def test_unknown_kernel_names_choices():
+    with pytest.raises(ValueError, match="valid choices: cubic, wendland"):
+        get_kernel("gauss")
