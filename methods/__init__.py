@@ -1,22 +1,24 @@
-"""Solvers behind one interface (:class:`methods.base.Method`), by name."""
+"""Solvers behind one interface (:class:`methods.base.Method`), by name (built-ins and
+``sph_acoustics_bench.methods`` plugins)."""
 from __future__ import annotations
 
-from .sph import csph_ops, ops as sph_ops
-from .base import DivergenceError, Discretisation, Fields, Method, Samples, resolve_discretisation
-from .fdtd.solver import FDTD
-from .sph.solver import SPH
-from .sph.csph import CSPH
+from problems.exceptions import DivergenceError
+from problems.registry import Registry
 
-METHODS: dict[str, type[Method]] = {cls.name: cls for cls in (SPH, CSPH, FDTD)}
+from .base import Discretisation, Fields, Method, Samples, resolve_discretisation
+from .fdtd.solver import FDTD
+from .options import MethodOptions, option
+from .sph.csph import CSPH
+from .sph.solver import SPH
+
+METHODS = Registry("method", "sph_acoustics_bench.methods", (SPH, CSPH, FDTD),
+                   required=("name", "layouts"), base=Method)
 
 
 def get_method(name: str) -> type[Method]:
     """The registered method class; unknown names list the valid choices."""
-    try:
-        return METHODS[name]
-    except KeyError:
-        raise ValueError(f"unknown method {name!r}; valid choices: {', '.join(METHODS)}") from None
+    return METHODS.get(name)
 
 
-__all__ = ["METHODS", "get_method", "Method", "Discretisation", "Fields", "Samples",
-           "DivergenceError", "resolve_discretisation", "csph_ops", "sph_ops"]
+__all__ = ["METHODS", "get_method", "Method", "MethodOptions", "option", "Discretisation",
+           "Fields", "Samples", "DivergenceError", "resolve_discretisation"]

@@ -4,32 +4,27 @@ from __future__ import annotations
 import math
 import time
 from abc import ABC, abstractmethod
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
-from problems import Problem
+from problems.base import Problem
+from problems.exceptions import DivergenceError
+
+from .options import MethodOptions
 
 LAYOUTS = ("regular", "perturbed")
-
-
-class DivergenceError(RuntimeError):
-    """A run blew up: carries where (step, time, field) so a study can record it."""
-
-    def __init__(self, step: int, t: float, field_name: str, value: float):
-        super().__init__(f"diverged at step {step} (t = {t:.6g} s): max |{field_name}| = {value:.3g}")
-        self.step, self.t, self.field_name, self.value = step, t, field_name, value
+#: fields of :class:`Discretisation` common to every method (options come after them)
+COMMON_FIELDS = ("dx", "h", "dt", "layout", "delta", "seed")
 
 
 @dataclass(frozen=True)
 class Discretisation:
-    """Everything a method needs beyond the problem (SPEC §3, §7, [S12]).
-
-    dx: lattice spacing (m); h: smoothing length (m, SPH only); dt: time step (s).
-    layout/delta/seed: [S23]. kernel/continuity: SPH options [S5]-[S7].
-    correction/diffusion: corrective-SPH form and the delta of its density diffusion
-    (None: the form's default), see :mod:`methods.csph`.
-    """
+    """Everything a method needs beyond the problem: dx lattice spacing (m), h smoothing length
+    (m, particle methods), dt time step (s), the layout [S23] (layout, delta, seed), and
+    ``options``, the method options given (name, value) pairs, each method reading its own
+    (:class:`methods.options.MethodOptions`)."""
 
     dx: float
     h: float
@@ -37,28 +32,37 @@ class Discretisation:
     layout: str = "regular"
     delta: float = 0.0
     seed: int = 0
-    kernel: str = "cubic"
-    continuity: str = "rho"
-    correction: str = "consistent"
-    diffusion: float | None = None
+    options: tuple[tuple[str, Any], ...] = ()
+
+    @classmethod
+    def make(cls, dx: float, h: float, dt: float, layout: str = "regular", delta: float = 0.0,
+             seed: int = 0, **options) -> Discretisation:
+        """From keyword options (the flat form stored in case records)."""
+        return cls(dx=dx, h=h, dt=dt, layout=layout, delta=delta, seed=seed,
+                   options=tuple(sorted(options.items())))
+
+    @classmethod
+    def from_dict(cls, d: dict) -> Discretisation:
+        """Inverse of :meth:`as_dict` / :meth:`identity`."""
+        return cls.make(**d)
+
+    def option(self, name: str, default: Any = None) -> Any:
+        return dict(self.options).get(name, default)
 
     def cfl(self, c0: float) -> float:
         """Courant number [S12]."""
         return c0 * self.dt / self.dx
 
     def as_dict(self) -> dict:
-        return asdict(self)
+        """Flat form: the common fields, then every option given."""
+        return {**{k: getattr(self, k) for k in COMMON_FIELDS}, **dict(self.options)}
 
     def identity(self, method: type[Method]) -> dict:
-        """The fields that determine ``method``'s numbers: every field but the options
-        (kernel, continuity, correction, diffusion) the method does not read. A case's key is built
-        from this, so an option of one method never separates another method's cases."""
-        return {k: v for k, v in asdict(self).items()
-                if k not in OPTION_FIELDS or k in method.options}
-
-
-#: the method-specific fields of :class:`Discretisation`; ``Method.options`` lists those read
-OPTION_FIELDS = ("kernel", "continuity", "correction", "diffusion")
+        """The fields that determine ``method``'s numbers: the common fields and the method's
+        own options with their defaults filled. A case's key is built from this, so an option
+        of one method never separates another method's cases."""
+        opts = method.Options.from_mapping(dict(self.options))
+        return {**{k: getattr(self, k) for k in COMMON_FIELDS}, **opts.as_dict()}
 
 
 def resolve_discretisation(problem: Problem, dx: float | None = None, h: float | None = None,
@@ -73,7 +77,7 @@ def resolve_discretisation(problem: Problem, dx: float | None = None, h: float |
         if cfl is None:
             cfl = d.cfl
         dt = d.dt if cfl is None else cfl * dx / problem.medium.c0
-    return Discretisation(dx=float(dx), h=float(h), dt=float(dt), **options)
+    return Discretisation.make(dx=float(dx), h=float(h), dt=float(dt), **options)
 
 
 @dataclass
@@ -138,20 +142,27 @@ class timed:
 class Method(ABC):
     """A time-domain solver for one problem and discretisation.
 
-    Construction does the set-up; :meth:`advance_to` steps to an output time and returns the
-    fields where they live. Subclasses declare ``name``, ``layouts`` and the Courant limit.
+    A method declares ``name``, ``layouts``, its ``Options`` dataclass, its Courant limit, its
+    memory model (:meth:`bytes_per_point`) and plot ``style``. Construction checks and sets up;
+    :meth:`advance_to` runs the one stepping loop of the suite (chunks of ``check_every``
+    steps, a blow-up check after each, the step phase timed) over the solver's
+    :meth:`_advance`, and returns the fields where they live (:meth:`fields`).
     """
 
     name: str = ""
     layouts: tuple[str, ...] = LAYOUTS
-    #: the Discretisation option fields (OPTION_FIELDS) this method reads
-    options: tuple[str, ...] = ()
+    Options: type[MethodOptions] = MethodOptions
+    #: matplotlib line style of this method in every figure
+    style: dict = {}
+    #: cost family, which studies use to pick affordable levels: "particle" or "grid"
+    family: str = "particle"
     #: check the fields for blow-up every this many steps
     check_every: int = 20
 
     def __init__(self, problem: Problem, disc: Discretisation):
         self.check(problem, disc)  # refuse before any allocation
         self.problem, self.disc = problem, disc
+        self.opts = self.Options.from_mapping(dict(disc.options))
         self.step = 0
         self.timings = Timings()
         self.info: dict = {}
@@ -168,11 +179,17 @@ class Method(ABC):
         return None
 
     @classmethod
+    def bytes_per_point(cls, disc: Discretisation) -> float:
+        """Estimated peak memory per point (particle or cell) of one run; errs high."""
+        return 400.0
+
+    @classmethod
     def check(cls, problem: Problem, disc: Discretisation) -> None:
         """Refuse, before any work, a discretisation this method cannot run."""
         if disc.layout not in cls.layouts:
             raise ValueError(f"method {cls.name!r} does not support layout {disc.layout!r}; "
                              f"it supports: {', '.join(cls.layouts)}")
+        cls.Options.from_mapping(dict(disc.options))
         limit = cls.cfl_limit(disc)
         c = disc.cfl(problem.medium.c0)
         if limit is not None and c > limit * (1 + 1e-12):
@@ -192,9 +209,33 @@ class Method(ABC):
         """Number of steps that reaches time t (nearest integer multiple of dt)."""
         return int(round(t / self.disc.dt))
 
-    @abstractmethod
     def advance_to(self, t: float) -> Fields:
         """Step until ``step*dt`` is the nearest level to t; return the fields there."""
+        target = self.steps_for(t)
+        limit = self.blowup_limit()
+        with timed(self.timings, "step"):
+            while self.step < target:
+                self._advance(min(self.check_every, target - self.step))
+                m = self._max_pressure()
+                if not m <= limit:  # also catches NaN
+                    raise DivergenceError(self.step, self.step * self.disc.dt, "p'", m)
+        self._after_advance()
+        return self.fields()
+
+    @abstractmethod
+    def _advance(self, n: int) -> None:
+        """Take ``n`` time steps (``self.step`` counts them)."""
+
+    @abstractmethod
+    def _max_pressure(self) -> float:
+        """max |p'| over the points now (NaN or inf for a blown-up field)."""
+
+    def _after_advance(self) -> None:
+        """Hook after an advance: refresh ``info`` (neighbour builds, drifts)."""
+
+    @abstractmethod
+    def fields(self) -> Fields:
+        """The fields at the current step, each at its own points and time."""
 
     def blowup_limit(self) -> float:
         """A field above this (in Pa) means the run diverged."""

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from problems import Domain
+from problems.base import Domain
 
 
 def regular_lattice(domain: Domain, dx: float) -> tuple[np.ndarray, np.ndarray]:

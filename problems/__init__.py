@@ -1,20 +1,19 @@
-"""Problems with exact solutions (SPEC §6), by name."""
+"""Problems with exact solutions, by name (built-ins and ``sph_acoustics_bench.problems``
+plugins)."""
 from __future__ import annotations
 
 from .base import Boundary, Defaults, Domain, ExactFields, Medium, Problem
 from .gaussian import GaussianPulse
 from .plane_wave import PlaneWave
+from .registry import Registry
 
-PROBLEMS: dict[str, type[Problem]] = {cls.name: cls for cls in (PlaneWave, GaussianPulse)}
+PROBLEMS = Registry("problem", "sph_acoustics_bench.problems", (PlaneWave, GaussianPulse),
+                    required=("name",), base=Problem)
 
 
 def get_problem(name: str, **params) -> Problem:
     """Instantiate a registered problem; unknown names list the valid choices."""
-    try:
-        cls = PROBLEMS[name]
-    except KeyError:
-        raise ValueError(f"unknown problem {name!r}; valid choices: {', '.join(PROBLEMS)}") from None
-    return cls(**params)
+    return PROBLEMS.get(name)(**params)
 
 
 __all__ = ["PROBLEMS", "get_problem", "Problem", "Medium", "Domain", "Boundary", "Defaults",

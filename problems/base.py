@@ -1,7 +1,8 @@
 """Problem interface (SPEC §6): medium, domain, exact solution, boundary description.
 
 A problem knows nothing about discretisations. It states *what* happens at its boundaries
-(declaratively, :class:`Boundary`) and each method decides *how* to realise it.
+(declaratively, :class:`Boundary`) and what lies inside its domain (obstacles and material
+regions, :class:`~problems.geometry.Geometry`); each method decides *how* to realise them.
 """
 from __future__ import annotations
 
@@ -10,13 +11,8 @@ from dataclasses import dataclass, fields, is_dataclass
 
 import numpy as np
 
-
-@dataclass(frozen=True)
-class Medium:
-    """Quiescent lossless gas [S1]-[S3]."""
-
-    c0: float = 340.0
-    rho0: float = 1.0
+from .geometry import Geometry
+from .medium import Medium
 
 
 @dataclass(frozen=True)
@@ -88,6 +84,11 @@ class Problem(ABC):
     @abstractmethod
     def exact(self, x: np.ndarray, y: np.ndarray, t: float) -> ExactFields:
         """Exact (p', u, v, rho') at points (x, y) and time t, vectorised over the points."""
+
+    @property
+    def geometry(self) -> Geometry:
+        """Obstacles and material regions in the domain; none by default (all fluid, ``medium``)."""
+        return Geometry()
 
     def initial(self, x: np.ndarray, y: np.ndarray) -> ExactFields:
         """Initial fields: the exact solution at t = 0."""

@@ -84,7 +84,7 @@ RUN_SPACINGS = (0.03, 0.05, 0.065)
 
 
 def _disc(dx: float, h_ratio: float, cfl: float, kernel: str = "cubic", c0: float = 340.0):
-    return Discretisation(dx=dx, h=h_ratio * dx, dt=cfl * dx / c0, kernel=kernel)
+    return Discretisation.make(dx=dx, h=h_ratio * dx, dt=cfl * dx / c0, kernel=kernel)
 
 
 def phase_speed_table(cfls=(0.1, 0.35), angles=(0.0, 45.0)):
@@ -215,31 +215,3 @@ def summary(pwt, measured) -> str:
               "edges can lower it), plane_wave_prediction.csv, plane_wave_measured.csv, and the "
               "figures phase_speed, plane_wave_h_ratio, plane_wave_dx (PNG and SVG).", ""]
     return "\n".join(lines)
-
-
-def cmd_dispersion(args) -> int:
-    from pathlib import Path
-
-    from ..output.provenance import provenance
-    from ..output.records import atomic_write_text, write_csv, write_json
-
-    out = Path(args.out)
-    pw = PlaneWave()
-    meta = {"command": "harness dispersion", "quick": args.quick, **provenance()}
-    phase = write_csv(out / "phase_speed.csv", phase_speed_table())
-    write_csv(out / "stability.csv", stability_table())
-    pwt = write_csv(out / "plane_wave_prediction.csv", plane_wave_tables(pw))
-    measured = None if args.quick else write_csv(out / "plane_wave_measured.csv", measured_runs(pw))
-    figures(out, phase, pwt, measured)
-    write_json(out / "meta.json", meta)
-    atomic_write_text(out / "README.md", summary(pwt, measured))
-    print(f"wrote {out}/phase_speed.csv, stability.csv, plane_wave_prediction.csv"
-          f"{'' if args.quick else ', plane_wave_measured.csv'} and figures")
-    return 0
-
-
-def add_parser(sub) -> None:
-    p = sub.add_parser("dispersion", help="discrete dispersion relations and their predictions")
-    p.add_argument("--out", default="results/dispersion")
-    p.add_argument("--quick", action="store_true", help="skip the direct plane-wave runs")
-    p.set_defaults(func=cmd_dispersion)

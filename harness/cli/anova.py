@@ -5,16 +5,11 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import pandas as pd
+from problems.exceptions import UsageError
 
+from ..analysis.anova_table import COLUMNS, markdown, significant, text_table
 from ..analysis.design import anova, read_responses
 from ..output.records import atomic_write_text
-
-COLUMNS = ["source", "sum_sq", "dof", "mean_sq", "F", "p_value", "contribution_pct", "f_share_pct"]
-ALPHA = 0.05
-PCT_NOTE = ("contribution_pct is the standard percent contribution, 100 SS / SS_T (sums to 100 "
-            "with Error); f_share_pct is 100 F / (sum of F over A, B, C, AB, AC, BC), the "
-            "quantity the published tables list as percent contribution.")
 
 
 def add_parser(subparsers) -> None:
@@ -28,46 +23,8 @@ def add_parser(subparsers) -> None:
     p.set_defaults(func=cmd_anova)
 
 
-def _cells(df: pd.DataFrame) -> list[list[str]]:
-    def fmt(v) -> str:
-        if isinstance(v, str):
-            return v
-        if pd.isna(v):
-            return ""
-        return str(int(v)) if float(v).is_integer() and abs(v) < 1e6 else f"{v:.4g}"
-    return [COLUMNS] + [[fmt(v) for v in row] for row in df[COLUMNS].itertuples(index=False)]
-
-
-def text_table(df: pd.DataFrame) -> str:
-    """The ANOVA table as aligned plain text."""
-    cells = _cells(df)
-    widths = [max(len(r[i]) for r in cells) for i in range(len(COLUMNS))]
-    lines = ["  ".join(v.ljust(w) if i == 0 else v.rjust(w) for i, (v, w) in
-                       enumerate(zip(r, widths))) for r in cells]
-    lines.insert(1, "  ".join("-" * w for w in widths))
-    return "\n".join(lines)
-
-
-def significant(df: pd.DataFrame, alpha: float = ALPHA) -> list[str]:
-    """Sources with p < alpha."""
-    return df.loc[df["p_value"] < alpha, "source"].tolist()
-
-
-def markdown(df: pd.DataFrame, title: str) -> str:
-    """The ANOVA table in Markdown, with the significant sources and a note on the percents."""
-    cells = _cells(df)
-    rows = ["| " + " | ".join(r) + " |" for r in cells]
-    rows.insert(1, "|" + "|".join(["---"] + ["---:"] * (len(COLUMNS) - 1)) + "|")
-    sig = significant(df)
-    return "\n".join([f"# ANOVA of {title}", "", *rows, "",
-                      f"Significant at the 5 % level (p < {ALPHA}): "
-                      f"{', '.join(sig) if sig else 'none'}.", "", PCT_NOTE, ""])
-
-
 def cmd_anova(args) -> int:
     """Validate everything, then print the table and write anova.csv and anova.md."""
-    from harness.cli import UsageError
-
     if not (math.isfinite(args.scale) and args.scale > 0):
         raise UsageError(f"--scale must be a positive finite number, got {args.scale!r}")
     out = Path(args.out)

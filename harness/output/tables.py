@@ -4,7 +4,6 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-import numpy as np
 import pandas as pd
 
 from .records import atomic_write_text, write_csv
@@ -14,11 +13,30 @@ def fmt_e(v: float, digits: int = 4) -> str:
     return "nan" if v is None or not math.isfinite(v) else f"{v:.{digits}e}"
 
 
+def render(header: Sequence[str], rows: Sequence[Sequence[str]], style: str = "markdown",
+           align: Sequence[str] | None = None) -> str:
+    """A table of preformatted cells: ``style`` "markdown" (GitHub-flavoured; ``align`` gives
+    each column's ``---`` / ``---:`` rule) or "text" (columns padded; ``align`` "l" / "r" per
+    column, right by default); the one renderer of every table the suite prints or writes."""
+    cells = [[str(c) for c in header]] + [[str(c) for c in r] for r in rows]
+    if style == "markdown":
+        rule = list(align) if align else ["---"] * len(header)
+        lines = ["| " + " | ".join(r) + " |" for r in cells]
+        lines.insert(1, "|" + "|".join(rule) + "|")
+        return "\n".join(lines) + "\n"
+    if style != "text":
+        raise ValueError(f"unknown table style {style!r}; valid choices: markdown, text")
+    widths = [max(len(r[i]) for r in cells) for i in range(len(header))]
+    al = list(align) if align else ["r"] * len(header)
+    lines = ["  ".join(v.ljust(w) if a == "l" else v.rjust(w) for v, w, a in zip(r, widths, al))
+             for r in cells]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    return "\n".join(lines)
+
+
 def markdown(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
     """A GitHub-flavoured Markdown table of preformatted cells."""
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
-    return "\n".join(lines) + "\n"
+    return render(header, rows, "markdown")
 
 
 def write_table(out, stem: str, df: pd.DataFrame, md: str, title: str = "") -> list[str]:
@@ -26,15 +44,6 @@ def write_table(out, stem: str, df: pd.DataFrame, md: str, title: str = "") -> l
     write_csv(out / f"{stem}.csv", df)
     atomic_write_text(out / f"{stem}.md", (f"## {title}\n\n" if title else "") + md)
     return [f"{stem}.csv", f"{stem}.md"]
-
-
-def loglog_slope(x, y) -> float:
-    """Least-squares slope of log y against log x over the finite, positive points (nan if < 2)."""
-    x, y = np.asarray(x, float), np.asarray(y, float)
-    ok = np.isfinite(x) & np.isfinite(y) & (x > 0) & (y > 0)
-    if ok.sum() < 2:
-        return math.nan
-    return float(np.polyfit(np.log(x[ok]), np.log(y[ok]), 1)[0])
 
 
 def layout_label(delta: float) -> str:

@@ -1,6 +1,6 @@
 """The hot paths, each as a ready-to-call workload with its unit of work.
 
-One definition serves the pytest-benchmark suite (``tests/test_bench.py``), the CI regression
+One definition serves the pytest-benchmark suite (``tests/perf/test_bench.py``), the CI regression
 guard (:mod:`harness.perfguard`) and ``harness bench`` (:mod:`harness.bench`), so the three
 always time the same code. Builders allocate and warm the JIT; the returned callable does only
 the timed work and allocates nothing of its own.
@@ -14,7 +14,8 @@ from typing import Callable
 
 import numpy as np
 
-from methods import get_method, resolve_discretisation, sph_ops
+from methods import get_method, resolve_discretisation
+from methods.sph import ops as sph_ops
 from methods.fdtd.ops import yee_steps
 from methods.layouts import regular_lattice
 from methods.sph.neighbours import build_csr, cell_order

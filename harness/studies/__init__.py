@@ -1,4 +1,4 @@
-"""Registry of studies (SPEC §8): name -> :class:`harness.study.Study`."""
+"""Registry of studies: name -> :class:`harness.study.spec.Study`, one module per study."""
 from __future__ import annotations
 
 from . import convergence, cputime, snapshots, sweeps, table9, taguchi

@@ -1,9 +1,12 @@
-"""Case builders and figure helpers shared by the Gaussian-pulse studies (SPEC §8)."""
+"""Case builders and figure helpers shared by the Gaussian-pulse studies."""
 from __future__ import annotations
 
-from ..study.runner import CaseSpec
+import pandas as pd
 
-METHODS = ("sph", "csph", "fdtd")
+from methods import get_method
+
+from ..study.spec import CaseSpec
+
 DELTAS = (0.0, 0.05, 0.10)
 
 
@@ -15,24 +18,37 @@ def gaussian_case(method: str, dx: float, delta: float = 0.0, seed: int = 0, **d
 
 
 def layouts_for(method: str) -> tuple[float, ...]:
-    """FDTD has no perturbed layout: its grid is the discretisation."""
-    return (0.0,) if method == "fdtd" else DELTAS
+    """The perturbations a method is run on: every one if it supports perturbed layouts."""
+    return DELTAS if "perturbed" in get_method(method).layouts else (0.0,)
 
 
-def convergence_cases(quick: bool) -> list[CaseSpec]:
-    """Every method x layout over at least 4 dx levels from 0.24 (seed 0); FDTD down to 0.015."""
+def levels_for(method: str, levels: dict[str, tuple[float, ...]]) -> tuple[float, ...]:
+    """A study's dx levels for a method, chosen by the method's cost family ("particle" or
+    "grid": a grid method affords finer levels at the same cost)."""
+    return levels[get_method(method).family]
+
+
+def convergence_cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
+    """Every method x layout over at least 4 dx levels from 0.24 (seed 0); grids down to 0.015."""
     if quick:
-        levels = {"sph": (0.4, 0.32, 0.24), "csph": (0.4, 0.32, 0.24), "fdtd": (0.24, 0.12, 0.06)}
+        levels = {"particle": (0.4, 0.32, 0.24), "grid": (0.24, 0.12, 0.06)}
     else:
-        levels = {"sph": (0.24, 0.12, 0.06, 0.04), "csph": (0.24, 0.12, 0.06, 0.04),
-                  "fdtd": (0.24, 0.12, 0.06, 0.03, 0.015)}
-    return [gaussian_case(m, dx, delta) for m in METHODS for delta in layouts_for(m)
-            for dx in levels[m]]
+        levels = {"particle": (0.24, 0.12, 0.06, 0.04), "grid": (0.24, 0.12, 0.06, 0.03, 0.015)}
+    return [gaussian_case(m, dx, delta) for m in methods for delta in layouts_for(m)
+            for dx in levels_for(m, levels)]
+
+
+def methods_in(rows: pd.DataFrame) -> list[str]:
+    """The methods of a study's records, in case order."""
+    return list(pd.unique(rows["method"]))
 
 
 def line_styles(method: str) -> dict:
-    return {"sph": {"color": "C0", "marker": "o"}, "csph": {"color": "C1", "marker": "s"},
-            "fdtd": {"color": "C2", "marker": "^"}}.get(method, {})
+    """The method's own line style (a method without one gets matplotlib's cycle)."""
+    try:
+        return dict(get_method(method).style)
+    except ValueError:  # a record of a method no longer registered
+        return {}
 
 
 def dash(delta: float) -> str:

@@ -5,8 +5,9 @@ from __future__ import annotations
 import pandas as pd
 
 from ..output import plots
-from ..study.runner import Study, StudyData
-from ..output.tables import layout_label, loglog_slope, markdown, write_table
+from ..study.spec import Study, StudyData
+from ..analysis.fits import loglog_slope
+from ..output.tables import layout_label, markdown, write_table
 from .common import convergence_cases, dash, line_styles
 
 

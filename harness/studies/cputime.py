@@ -13,26 +13,25 @@ import numpy as np
 import pandas as pd
 
 from ..output import plots
-from ..study.runner import Study, StudyData
-from ..output.tables import layout_label, loglog_slope, markdown, write_table
-from ..study.runner import CaseSpec
-from .common import METHODS, dash, gaussian_case, layouts_for, line_styles
+from ..study.spec import Study, StudyData
+from ..analysis.fits import loglog_slope
+from ..output.tables import layout_label, markdown, write_table
+from ..study.spec import CaseSpec
+from .common import dash, gaussian_case, layouts_for, levels_for, line_styles
 
 PHASES = ("setup", "neighbour", "step")
 T0 = 0.02
 
 
-def cases(quick: bool) -> list[CaseSpec]:
+def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
     if quick:
-        levels = {"sph": (0.4, 0.32, 0.24), "csph": (0.4, 0.32, 0.24), "fdtd": (0.24, 0.12, 0.06)}
+        levels = {"particle": (0.4, 0.32, 0.24), "grid": (0.24, 0.12, 0.06)}
     else:
-        levels = {"sph": (0.32, 0.24, 0.16, 0.12, 0.08),
-                  "csph": (0.32, 0.24, 0.16, 0.12, 0.08),
-                  "fdtd": (0.24, 0.12, 0.06, 0.03, 0.02)}
+        levels = {"particle": (0.32, 0.24, 0.16, 0.12, 0.08), "grid": (0.24, 0.12, 0.06, 0.03, 0.02)}
     out = []
-    for m in METHODS:
+    for m in methods:
         for d in layouts_for(m):
-            for dx in levels[m]:
+            for dx in levels_for(m, levels):
                 c = gaussian_case(m, dx, d)
                 out.append(CaseSpec(c.problem, c.method, c.disc, (T0,)))
     return out

@@ -5,7 +5,7 @@ the errors are taken at 31 ms, when the wave front (at c0 t = 10.5 m) has passed
 region 5 < x < 10 m, as it has at 45 ms in the full problem."""
 from __future__ import annotations
 
-from ..study.runner import CaseSpec
+from ..study.spec import CaseSpec
 
 QUICK_PROBLEM = {"x_max": 12.5}
 QUICK_TIME = 0.031

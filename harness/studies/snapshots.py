@@ -8,22 +8,21 @@ import numpy as np
 from problems import get_problem
 
 from ..output import plots
-from ..study.runner import CaseSpec, Study, StudyData
+from ..study.spec import CaseSpec, Study, StudyData
 from ..output.tables import fmt_e, markdown, write_table
-from .common import METHODS
 
 STEPS = (500, 1000, 1500, 2000)
 LABELS = {"rho": "rho' (kg/m^3)", "p": "p' (Pa)", "u": "u (m/s)"}
 CFL = 0.02
 
 
-def cases(quick: bool) -> list[CaseSpec]:
+def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
     # quick: 4x coarser with 4x fewer steps, so the same physical times
     dx, steps = (0.24, tuple(s // 4 for s in STEPS)) if quick else (0.06, STEPS)
     c0 = get_problem("gaussian").medium.c0
     dt = CFL * dx / c0
     return [CaseSpec("gaussian", m, {"dx": dx, "h_ratio": 1.44, "dt": dt}, tuple(n * dt for n in steps),
-                     tags={}, capture="snapshot") for m in METHODS]
+                     tags={}, capture="snapshot") for m in methods]
 
 
 def report(data: StudyData) -> list[str]:

@@ -11,7 +11,7 @@ import pandas as pd
 from problems import get_problem
 
 from ..output import plots
-from ..study.runner import CaseSpec, Study, StudyData
+from ..study.spec import CaseSpec, Study, StudyData
 from ..output.tables import fmt_e, markdown, write_table
 from .plane_wave import plane_wave_case
 
@@ -19,23 +19,25 @@ C0 = get_problem("plane-wave").medium.c0
 
 
 # quick variants: fewer points, and for cfl / ratio a 2x coarser lattice (same C and h/dx range)
-def cfl_cases(quick: bool) -> list[CaseSpec]:
+def cfl_cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
     if quick:
-        return [plane_wave_case(quick, dx=0.10, h=0.20, dt=float(dt))
-                for dt in np.linspace(2e-5, 2.72e-4, 6)]
-    return [plane_wave_case(quick, dx=0.05, h=0.10, dt=float(dt))
-            for dt in np.linspace(2e-6, 1.36e-4, 30)]
+        return [plane_wave_case(quick, method=m, dx=0.10, h=0.20, dt=float(dt))
+                for m in methods for dt in np.linspace(2e-5, 2.72e-4, 6)]
+    return [plane_wave_case(quick, method=m, dx=0.05, h=0.10, dt=float(dt))
+            for m in methods for dt in np.linspace(2e-6, 1.36e-4, 30)]
 
 
-def ratio_cases(quick: bool) -> list[CaseSpec]:
+def ratio_cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
     ratios = np.arange(80, 481, 80 if quick else 4) / 100
     dx = 0.10 if quick else 0.05
-    return [plane_wave_case(quick, dx=dx, h_ratio=float(q), cfl=0.35) for q in ratios]
+    return [plane_wave_case(quick, method=m, dx=dx, h_ratio=float(q), cfl=0.35)
+            for m in methods for q in ratios]
 
 
-def dx_cases(quick: bool) -> list[CaseSpec]:
+def dx_cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
     dxs = np.arange(45 if quick else 15, 66, 5) / 1000
-    return [plane_wave_case(quick, dx=float(d), h_ratio=1.5, cfl=0.35) for d in dxs]
+    return [plane_wave_case(quick, method=m, dx=float(d), h_ratio=1.5, cfl=0.35)
+            for m in methods for d in dxs]
 
 
 def moving_average(y: np.ndarray, n: int = 4) -> np.ndarray:
@@ -144,8 +146,8 @@ def report_dx(data: StudyData) -> list[str]:
 
 
 CFL = Study("sweep-cfl", "eps_pre against the Courant number, plane wave (sph)", cfl_cases,
-            report_cfl)
+            report_cfl, methods=("sph",))
 RATIO = Study("sweep-ratio", "eps_pre and neighbour count against h/dx, plane wave (sph)",
-              ratio_cases, report_ratio)
+              ratio_cases, report_ratio, methods=("sph",))
 DX = Study("sweep-dx", "eps_pre against dx with a straight-line fit, plane wave (sph)", dx_cases,
-           report_dx)
+           report_dx, methods=("sph",))

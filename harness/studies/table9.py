@@ -6,14 +6,14 @@ import numpy as np
 import pandas as pd
 
 from ..output import plots
-from ..study.runner import CaseSpec, Study, StudyData
+from ..study.spec import CaseSpec, Study, StudyData
 from ..output.tables import fmt_e, layout_label, markdown, write_table
-from .common import DELTAS, METHODS, gaussian_case, layouts_for
+from .common import DELTAS, gaussian_case, layouts_for, methods_in
 
 
-def cases(quick: bool) -> list[CaseSpec]:
+def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
     dxs, seeds = ((0.32, 0.24), range(2)) if quick else ((0.12, 0.06), range(5))
-    return [gaussian_case(m, dx, delta, seed) for dx in dxs for m in METHODS
+    return [gaussian_case(m, dx, delta, seed) for dx in dxs for m in methods
             for delta in layouts_for(m) for seed in (seeds if delta else (0,))]
 
 
@@ -35,7 +35,7 @@ def report(data: StudyData) -> list[str]:
     dxs = sorted(s["dx"].unique(), reverse=True)
     header = ["method", "t (s)"] + [f"dx {dx:g}, {layout_label(d)}" for dx in dxs for d in DELTAS]
     lines = []
-    for m in METHODS:
+    for m in methods_in(data.rows):
         for t in sorted(s["t"].unique()):
             cells = [m, f"{t:g}"]
             for dx in dxs:
@@ -64,14 +64,15 @@ def _figure(s: pd.DataFrame, path) -> list[str]:
     t1 = s["t"].max()
     fig, axes = plt.subplots(1, len(dxs), figsize=(5 * len(dxs), 3.8), squeeze=False, sharey=True)
     width = 0.25
+    names = methods_in(s)
     for ax, dx in zip(axes[0], dxs):
         for k, d in enumerate(DELTAS):
-            sel = [s[(s.method == m) & (s.t == t1) & (s.dx == dx) & (s.delta == d)] for m in METHODS]
+            sel = [s[(s.method == m) & (s.t == t1) & (s.dx == dx) & (s.delta == d)] for m in names]
             y = [r.eps_pre_mean.iloc[0] if len(r) else np.nan for r in sel]
             e = [r.eps_pre_std.iloc[0] if len(r) else np.nan for r in sel]
-            ax.bar(np.arange(len(METHODS)) + (k - 1) * width, y, width, yerr=np.nan_to_num(e),
+            ax.bar(np.arange(len(names)) + (k - 1) * width, y, width, yerr=np.nan_to_num(e),
                    capsize=3, label=layout_label(d))
-        ax.set_xticks(range(len(METHODS)), METHODS)
+        ax.set_xticks(range(len(names)), names)
         ax.set_title(f"dx = {dx:g} m, t = {t1:g} s")
         ax.set_yscale("log")
     axes[0][0].set_ylabel("eps_pre")

@@ -6,11 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..cli import anova as anova_cli
+from ..analysis import anova_table as anova_cli
 from ..output import plots
 from ..analysis.design import L27Design, anova, optimum, two_way_means
 from ..output.records import atomic_write_text, write_csv
-from ..study.runner import CaseSpec, Study, StudyData
+from ..study.spec import CaseSpec, Study, StudyData
 from ..output.tables import fmt_e, markdown, write_table
 from .plane_wave import plane_wave_case
 
@@ -23,11 +23,11 @@ def design(quick: bool) -> L27Design:
     return L27Design(levels=QUICK_LEVELS) if quick else L27Design()
 
 
-def cases(quick: bool) -> list[CaseSpec]:
+def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
     runs = design(quick).runs()
     return [plane_wave_case(quick, {"run": int(r.run), "A": int(r.A), "B": int(r.B), "C": int(r.C)},
-                            dx=float(r.dx), h=float(r.h), dt=float(r.dt))
-            for r in runs.itertuples()]
+                            method=m, dx=float(r.dx), h=float(r.h), dt=float(r.dt))
+            for m in methods for r in runs.itertuples()]
 
 
 def report(data: StudyData) -> list[str]:
@@ -88,4 +88,4 @@ def _figures(r: pd.DataFrame, des: L27Design, tw: pd.DataFrame, out) -> list[str
 
 
 STUDY = Study("taguchi", "L27 design of dx, h and dt on the plane wave (sph), with ANOVA",
-              cases, report)
+              cases, report, methods=("sph",))

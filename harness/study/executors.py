@@ -12,12 +12,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from multiprocessing import get_context
 
-
-def set_numba_threads(n: int | None) -> None:
-    """Worker initialiser: ``n`` numba threads, so that workers x threads <= cores."""
-    if n:
-        import numba
-        numba.set_num_threads(max(1, min(n, numba.config.NUMBA_NUM_THREADS)))
+from .threads import set_numba_threads
 
 
 def threads_per_worker(jobs: int) -> int:

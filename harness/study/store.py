@@ -7,7 +7,6 @@ never read as data. The JSON file is the completion marker: arrays (``.npz``) ar
 """
 from __future__ import annotations
 
-import hashlib
 import io
 import json
 import os
@@ -21,17 +20,6 @@ from ..output.records import atomic_write_bytes, write_json
 FORMAT = 1
 REQUIRED = ("format", "key", "spec", "status", "rows", "provenance", "worker")
 STATUSES = ("done", "diverged", "failed")
-
-
-def canonical_json(obj) -> str:
-    """Stable text of a parameter dict: sorted keys, floats by repr (round-trip exact)."""
-    return json.dumps(obj, sort_keys=True, separators=(",", ":"))
-
-
-def case_key(spec: dict, code_version: str) -> str:
-    """Hash of the canonical parameters and the code version (first 20 hex digits of SHA-256)."""
-    text = canonical_json({"spec": spec, "code": code_version})
-    return hashlib.sha256(text.encode()).hexdigest()[:20]
 
 
 class CaseStore:

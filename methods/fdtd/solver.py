@@ -7,7 +7,7 @@ import numpy as np
 
 
 from . import ops as fdtd_ops
-from ..base import Discretisation, Fields, Method, Samples, timed
+from ..base import Discretisation, Fields, Method, Samples
 
 
 def side_row_pairs(y: np.ndarray, copy_rows: tuple[float, float] | None) -> tuple[np.ndarray, np.ndarray]:
@@ -36,6 +36,13 @@ class FDTD(Method):
 
     name = "fdtd"
     layouts = ("regular",)
+    style = {"color": "C2", "marker": "^"}
+    family = "grid"
+
+    @classmethod
+    def bytes_per_point(cls, disc: Discretisation) -> float:
+        """p, u, v, their coordinate meshes and set-up temporaries: 16 float64 per cell."""
+        return 8.0 * 16
 
     @classmethod
     def cfl_limit(cls, disc: Discretisation) -> float:
@@ -85,21 +92,17 @@ class FDTD(Method):
         fdtd_ops.copy_rows(self.p, self.copy_src, self.copy_dst)
         self.step += 1
 
-    def advance_to(self, t: float) -> Fields:
-        target = self.steps_for(t)
-        driven = self.driven_cells.size > 0
-        with timed(self.timings, "step"):
-            while self.step < target:
-                n = min(self.check_every, target - self.step)
-                if driven:
-                    for _ in range(n):
-                        self._driven_step()
-                else:
-                    fdtd_ops.yee_steps(self.p, self.u, self.v, self.cu, self.cp, n,
-                                       self.copy_src, self.copy_dst)
-                    self.step += n
-                self._check_finite(self.p)
-        return self.fields()
+    def _advance(self, n: int) -> None:
+        if self.driven_cells.size > 0:
+            for _ in range(n):
+                self._driven_step()
+        else:
+            fdtd_ops.yee_steps(self.p, self.u, self.v, self.cu, self.cp, n, self.copy_src,
+                               self.copy_dst)
+            self.step += n
+
+    def _max_pressure(self) -> float:
+        return float(np.max(np.abs(self.p))) if self.p.size else 0.0
 
     def fields(self) -> Fields:
         """Current fields: p', rho' at cell centres (t_n); u, v on faces at t_n - dt/2."""

@@ -9,29 +9,10 @@ the corrected divergence [S15] (:func:`continuity_rate`) with its adjoint gradie
 """
 from __future__ import annotations
 
-import math
-
 from numba import njit, prange
 
-from .kernels import kernel_f
-
-
-@njit(cache=True, inline="always")
-def _store_inverse(i, mxx, mxy, myy, min_rel_det, L, use):
-    """``L_i = M_i^{-1}``; guard: where ``det M / (tr M / 2)^2 < min_rel_det`` (a sparse or
-    degenerate neighbourhood, e.g. neighbours on one line) ``L_i = I`` and ``use[i]`` is False."""
-    det = mxx * myy - mxy * mxy
-    half_tr = 0.5 * (mxx + myy)
-    if half_tr > 0.0 and det > min_rel_det * half_tr * half_tr:
-        use[i] = True
-        L[i, 0] = myy / det
-        L[i, 1] = -mxy / det
-        L[i, 2] = mxx / det
-    else:
-        use[i] = False
-        L[i, 0] = 1.0
-        L[i, 1] = 0.0
-        L[i, 2] = 1.0
+from .correction import (_L_mul, _L_mul_add, _moment_add, _pair, _store_identity,
+                         _store_inverse, _sym_mul)
 
 
 @njit(cache=True, parallel=True)
@@ -44,11 +25,8 @@ def correction_matrices(x, y, vol, offsets, nbrs, kid, h, min_rel_det, L, use):
         xi, yi = x[i], y[i]
         for k in range(offsets[i], offsets[i + 1]):
             j = nbrs[k]
-            dx, dy = xi - x[j], yi - y[j]
-            c = -vol[j] * kernel_f(kid, math.sqrt(dx * dx + dy * dy), h)
-            mxx += c * dx * dx
-            mxy += c * dx * dy
-            myy += c * dy * dy
+            dx, dy, fk = _pair(x, y, xi, yi, j, kid, h)
+            mxx, mxy, myy = _moment_add(mxx, mxy, myy, vol[j] * fk, dx, dy)
         _store_inverse(i, mxx, mxy, myy, min_rel_det, L, use)
 
 
@@ -68,18 +46,17 @@ def acceleration_corrected(x, y, rho, vol, offsets, nbrs, kid, h, rho0, c2, min_
         pi_ = c2 * rho[i]
         for k in range(offsets[i], offsets[i + 1]):
             j = nbrs[k]
-            dx, dy = xi - x[j], yi - y[j]
-            f = vol[j] * kernel_f(kid, math.sqrt(dx * dx + dy * dy), h)
-            mxx -= f * dx * dx
-            mxy -= f * dx * dy
-            myy -= f * dy * dy
+            dx, dy, fk = _pair(x, y, xi, yi, j, kid, h)
+            f = vol[j] * fk
+            mxx, mxy, myy = _moment_add(mxx, mxy, myy, f, dx, dy)
             c = (c2 * rho[j] - pi_) * f
             sx += c * dx
             sy += c * dy
-        _store_inverse(i, mxx, mxy, myy, min_rel_det, L, use)
+        lxx, lxy, lyy = _store_inverse(i, mxx, mxy, myy, min_rel_det, L, use)
+        gx, gy = _sym_mul(lxx, lxy, lyy, sx, sy)
         inv_rho = 1.0 / (rho0 + rho[i])
-        ax[i] = -inv_rho * (L[i, 0] * sx + L[i, 1] * sy)
-        ay[i] = -inv_rho * (L[i, 1] * sx + L[i, 2] * sy)
+        ax[i] = -inv_rho * gx
+        ay[i] = -inv_rho * gy
 
 
 @njit(cache=True, parallel=True)
@@ -90,9 +67,10 @@ def acceleration_consistent(x, y, rho, pterm, vol, mass, offsets, nbrs, kid, h, 
     Every particle gets ``g_i = L_i sum_j V_j (rho'_j - rho'_i) grad_i W_ij`` (the plain sum
     where ``M_i`` is near-singular), which the density diffusion of :func:`continuity_rate`
     needs at neighbours too; ``g`` is one (n, 2) array because a parallel numba function of
-    20 or more arguments retains ~400 B per call (numba 0.68). Where ``interior`` (full kernel support) and ``M_i`` is invertible:
-    ``use[i]``, ``a_i = -c0^2 g_i / rho_i``; elsewhere ``L_i = I`` and the standard symmetric
-    [S8], which with [S6] is an adjoint pair at truncated edges."""
+    20 or more arguments leaks memory on every call (numba 0.68). Where ``interior`` (full
+    kernel support) and ``M_i`` is invertible: ``use[i]``, ``a_i = -c0^2 g_i / rho_i``;
+    elsewhere ``L_i = I`` and the standard symmetric [S8], which with [S6] is an adjoint pair
+    at truncated edges."""
     for i in prange(x.size):
         mxx = 0.0
         mxy = 0.0
@@ -104,21 +82,17 @@ def acceleration_consistent(x, y, rho, pterm, vol, mass, offsets, nbrs, kid, h, 
         xi, yi, ri, pi_ = x[i], y[i], rho[i], pterm[i]
         for k in range(offsets[i], offsets[i + 1]):
             j = nbrs[k]
-            dx, dy = xi - x[j], yi - y[j]
-            fk = kernel_f(kid, math.sqrt(dx * dx + dy * dy), h)
+            dx, dy, fk = _pair(x, y, xi, yi, j, kid, h)
             f = vol[j] * fk
-            mxx -= f * dx * dx
-            mxy -= f * dx * dy
-            myy -= f * dy * dy
+            mxx, mxy, myy = _moment_add(mxx, mxy, myy, f, dx, dy)
             c = (rho[j] - ri) * f
             sx += c * dx
             sy += c * dy
             d = mass[j] * (pi_ + pterm[j]) * fk
             tx += d * dx
             ty += d * dy
-        _store_inverse(i, mxx, mxy, myy, min_rel_det, L, use)
-        g_x = L[i, 0] * sx + L[i, 1] * sy
-        g_y = L[i, 1] * sx + L[i, 2] * sy
+        lxx, lxy, lyy = _store_inverse(i, mxx, mxy, myy, min_rel_det, L, use)
+        g_x, g_y = _sym_mul(lxx, lxy, lyy, sx, sy)
         g[i, 0] = g_x
         g[i, 1] = g_y
         if interior[i] and use[i]:
@@ -126,10 +100,7 @@ def acceleration_consistent(x, y, rho, pterm, vol, mass, offsets, nbrs, kid, h, 
             ax[i] = s * g_x
             ay[i] = s * g_y
         else:
-            use[i] = False
-            L[i, 0] = 1.0
-            L[i, 1] = 0.0
-            L[i, 2] = 1.0
+            _store_identity(i, L, use)
             ax[i] = -tx
             ay[i] = -ty
 
@@ -152,16 +123,18 @@ def acceleration_adjoint(x, y, pterm, mass, offsets, nbrs, kid, h, L, active, ax
         xi, yi = x[i], y[i]
         for k in range(offsets[i], offsets[i + 1]):
             j = nbrs[k]
-            dx, dy = xi - x[j], yi - y[j]
-            f = mass[j] * kernel_f(kid, math.sqrt(dx * dx + dy * dy), h)
+            dx, dy, fk = _pair(x, y, xi, yi, j, kid, h)
+            f = mass[j] * fk
             s1x += f * dx
             s1y += f * dy
             g = f * pterm[j]
-            s2x += g * (L[j, 0] * dx + L[j, 1] * dy)
-            s2y += g * (L[j, 1] * dx + L[j, 2] * dy)
+            lx, ly = _L_mul(L, j, dx, dy)
+            s2x += g * lx
+            s2y += g * ly
         pi_ = pterm[i]
-        ax[i] = -(pi_ * (L[i, 0] * s1x + L[i, 1] * s1y) + s2x)
-        ay[i] = -(pi_ * (L[i, 1] * s1x + L[i, 2] * s1y) + s2y)
+        lx, ly = _L_mul(L, i, s1x, s1y)
+        ax[i] = -(pi_ * lx + s2x)
+        ay[i] = -(pi_ * ly + s2y)
 
 
 @njit(cache=True, parallel=True)
@@ -172,8 +145,8 @@ def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho,
     standard [S6]/[S7]. Only the particles in ``active``.
 
     ``D_i = -2 nu sum_j V_j F_ij (rho'_j - rho'_i - (g_i + g_j).(x_j - x_i)/2)`` is the density
-    diffusion of delta-SPH (Antuono et al. 2010) with the gradients ``g`` (n, 2): it vanishes for linear
-    fields when g is exact, and for ``nu = 0`` the rate is bitwise the one without it."""
+    diffusion of delta-SPH (Antuono et al. 2010) with the gradients ``g`` (n, 2): it vanishes for
+    linear fields when g is exact, and for ``nu = 0`` the rate is bitwise the one without it."""
     for a in prange(active.size):
         i = active[a]
         bxx = 0.0
@@ -184,8 +157,8 @@ def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho,
         xi, yi, ui, vi, ri, gxi, gyi = x[i], y[i], u[i], v[i], rho[i], g[i, 0], g[i, 1]
         for k in range(offsets[i], offsets[i + 1]):
             j = nbrs[k]
-            dx, dy = xi - x[j], yi - y[j]
-            c = vol[j] * kernel_f(kid, math.sqrt(dx * dx + dy * dy), h)
+            dx, dy, fk = _pair(x, y, xi, yi, j, kid, h)
+            c = vol[j] * fk
             du, dv = u[j] - ui, v[j] - vi
             bxx += c * du * dx
             bxy += c * du * dy
@@ -194,7 +167,6 @@ def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho,
             sd += c * (rho[j] - ri + 0.5 * ((gxi + g[j, 0]) * dx + (gyi + g[j, 1]) * dy))
         div = L[i, 0] * bxx + L[i, 1] * (bxy + byx) + L[i, 2] * byy
         out[i] = -((rho0 + ri) if form_rho else rho0) * div - 2.0 * nu * sd
-
 
 
 @njit(cache=True, parallel=True)
@@ -209,13 +181,11 @@ def continuity_adjoint(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_r
         i = active[a]
         s = 0.0
         xi, yi = x[i], y[i]
-        wxi = L[i, 0] * u[i] + L[i, 1] * v[i]
-        wyi = L[i, 1] * u[i] + L[i, 2] * v[i]
+        wxi, wyi = _L_mul(L, i, u[i], v[i])
         for k in range(offsets[i], offsets[i + 1]):
             j = nbrs[k]
-            dx, dy = xi - x[j], yi - y[j]
-            f = vol[j] * kernel_f(kid, math.sqrt(dx * dx + dy * dy), h)
-            wx = wxi + L[j, 0] * u[j] + L[j, 1] * v[j]
-            wy = wyi + L[j, 1] * u[j] + L[j, 2] * v[j]
+            dx, dy, fk = _pair(x, y, xi, yi, j, kid, h)
+            f = vol[j] * fk
+            wx, wy = _L_mul_add(wxi, wyi, L, j, u[j], v[j])
             s += f * (wx * dx + wy * dy)
         out[i] = -((rho0 + rho[i]) if form_rho else rho0) * s

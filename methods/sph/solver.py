@@ -5,18 +5,30 @@ numba (:mod:`methods.sph_ops`). Corrective SPH reuses all of it and overrides th
 """
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
+
 import numpy as np
 from scipy.spatial import cKDTree
 
-from problems import Problem
+from problems.base import Problem
 
 from . import ops as sph_ops
 from ..base import Discretisation, Fields, Method, Samples, timed
+from ..options import MethodOptions, option
 from .kernels import KERNELS, get_kernel
 from ..layouts import perturb, regular_lattice
 from .neighbours import NeighbourList, cell_order
 
 CONTINUITY_FORMS = ("rho", "rho0")
+
+
+@dataclass(frozen=True)
+class SPHOptions(MethodOptions):
+    """Options of standard SPH."""
+
+    kernel: str = option("cubic", "SPH kernel", choices=tuple(KERNELS))
+    continuity: str = option("rho", "SPH continuity form: rho or rho0", choices=CONTINUITY_FORMS)
 
 
 class ParticleBoundary:
@@ -82,24 +94,28 @@ class SPH(Method):
 
     name = "sph"
     layouts = ("regular", "perturbed")
-    options = ("kernel", "continuity")
+    Options = SPHOptions
+    style = {"color": "C0", "marker": "o"}
     #: skin of the neighbour list in units of dx [S11]
     skin_factor = 0.05
+    #: float64 arrays per particle at the run's peak (fields, rates, set-up temporaries)
+    arrays_per_point = 14
 
     @classmethod
-    def check(cls, problem: Problem, disc: Discretisation) -> None:
-        super().check(problem, disc)
-        get_kernel(disc.kernel)
-        if disc.continuity not in CONTINUITY_FORMS:
-            raise ValueError(f"unknown continuity form {disc.continuity!r}; valid choices: "
-                             f"{', '.join(CONTINUITY_FORMS)}")
+    def bytes_per_point(cls, disc: Discretisation) -> float:
+        """float64 arrays per particle plus the int32 neighbour list (support + skin, in dx)."""
+        kernel = get_kernel(cls.Options.from_mapping(dict(disc.options)).kernel)
+        radius = kernel.support * (disc.h / disc.dx) + cls.skin_factor
+        if not radius < 1e100:  # absurd h: no finite answer, and refused as too big
+            return math.inf
+        return 8.0 * cls.arrays_per_point + 4.0 * math.pi * (radius + 0.5) ** 2
 
     @classmethod
     def lattice_gradient_symbol(cls, kx, ky, disc: Discretisation) -> np.ndarray:
         """``K(k) = -sum_s dx^2 sin(k.s) F(|s|) s`` over the lattice vectors s in the support:
         the symbol of both [S6] and [S8] linearised on the regular lattice (there
         ``sum_s grad W = 0``, so sum and difference forms agree). ``K -> M k`` as ``k -> 0``."""
-        kern = get_kernel(disc.kernel)
+        kern = get_kernel(cls.Options.from_mapping(dict(disc.options)).kernel)
         n = int(np.ceil(kern.support * disc.h / disc.dx))
         i = np.arange(-n, n + 1) * disc.dx
         sx, sy = (a.ravel() for a in np.meshgrid(i, i, indexing="ij"))
@@ -119,7 +135,7 @@ class SPH(Method):
     def _setup(self) -> None:
         pb, d = self.problem, self.disc
         med = pb.medium
-        self.kernel = KERNELS[d.kernel]
+        self.kernel = KERNELS[self.opts.kernel]
         x, y = regular_lattice(pb.domain, d.dx)
         self.bnd = ParticleBoundary(pb, x, y, d.dx)
         if d.layout == "perturbed":
@@ -161,7 +177,7 @@ class SPH(Method):
         d, med = self.disc, self.problem.medium
         sph_ops.continuity_rate(self.x, self.y, self.u, self.v, self.rho, self.vol,
                                 self.nl.offsets, self.nl.nbrs, self.kernel.kid, d.h, med.rho0,
-                                d.continuity == "rho", self._active, self.drho)
+                                self.opts.continuity == "rho", self._active, self.drho)
 
     def _acceleration(self) -> None:
         """(ax, ay) = a(rho', x) [S8]; refreshes the per-particle terms for rho'."""
@@ -208,19 +224,15 @@ class SPH(Method):
         sph_ops.kick(self.u, self.v, self.ax, self.ay, dt)
         self._impose_velocity(t1 + 0.5 * dt)
 
-    def advance_to(self, t: float) -> Fields:
-        target = self.steps_for(t)
-        c2 = self.problem.medium.c0**2
-        with timed(self.timings, "step"):
-            while self.step < target:
-                n = min(self.check_every, target - self.step)
-                for _ in range(n):
-                    self._step()
-                m = sph_ops.max_abs(self.rho) * c2
-                if not m <= self.blowup_limit():
-                    self._check_finite(self.rho * c2)
+    def _advance(self, n: int) -> None:
+        for _ in range(n):
+            self._step()
+
+    def _max_pressure(self) -> float:
+        return sph_ops.max_abs(self.rho) * self.problem.medium.c0**2
+
+    def _after_advance(self) -> None:
         self.info["neighbour_builds"] = self.nl.builds
-        return self.fields()
 
     def fields(self) -> Fields:
         """Fields at t_n with synchronised velocities ``u^n = u^{n+1/2} - dt/2 a^n`` [S10]."""

@@ -3,7 +3,9 @@ import numpy as np
 import pytest
 
 from harness.analysis.norms import error_norms
-from methods import csph_ops, get_method, resolve_discretisation, sph_ops
+from methods import get_method, resolve_discretisation
+from methods.sph import csph_ops
+from methods.sph import ops as sph_ops
 from methods.sph.kernels import KERNELS
 from methods.layouts import perturb, regular_lattice
 from methods.sph.neighbours import build_csr

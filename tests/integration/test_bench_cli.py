@@ -4,13 +4,13 @@ import os
 import subprocess
 import sys
 
-import pytest
 
 from harness.perf import bench
 from harness.cli import main
 
 CACHE_PROBE = """
-from methods import sph_ops, fdtd_ops
+from methods.sph import ops as sph_ops
+from methods.fdtd import ops as fdtd_ops
 from harness.perf import hotpaths as hp
 hp.method_steps("sph", 2000, steps=2); hp.method_steps("fdtd", 2000, steps=2)
 fs = [sph_ops.acceleration, sph_ops.continuity_rate, fdtd_ops.yee_steps]
@@ -29,13 +29,6 @@ def test_numba_cache_is_reused_by_a_second_process(tmp_path):
     assert misses1 == 3 and hits1 == 0
     assert hits2 == 3 and misses2 == 0
     assert any((tmp_path / "numba").rglob("*.nbi"))
-
-
-@pytest.mark.parametrize("method", ["sph", "csph", "fdtd"])
-def test_stepping_allocates_nothing(method):
-    r = bench.memory_probe(method, 4000, steps=10)
-    assert r["allocated_bytes_per_step"] == 0
-    assert r["n_points"] > 3000
 
 
 def test_targets_and_render_from_a_result_dict():

@@ -1,22 +1,18 @@
 """Same parameters and seed give the same fields: bitwise on 1 thread, and also bitwise across
 thread counts, because every pair sum is a gather in fixed neighbour order (no reductions
 across threads)."""
-import numba
 import numpy as np
 import pytest
 
+from harness.study.threads import numba_threads
 from methods import get_method, resolve_discretisation
 from problems import GaussianPulse, PlaneWave
 
 
 def fields(method, problem, threads, **kw):
-    old = numba.get_num_threads()
-    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
-    try:
+    with numba_threads(threads):
         m = get_method(method)(problem, resolve_discretisation(problem, **kw))
         f = m.advance_to(60 * m.disc.dt)
-    finally:
-        numba.set_num_threads(old)
     return np.concatenate([f.p.values, f.u.values, f.v.values, f.p.x, f.p.y])
 
 

@@ -17,7 +17,9 @@ import pytest
 from harness.cli import main
 from harness.study.store import CaseStore
 from harness.studies import STUDIES
-from harness.study.runner import CaseSpec, Study, report_study, run_study
+from harness.study.report import report_study
+from harness.study.runner import run_study
+from harness.study.spec import CaseSpec, Study
 
 ROOT = Path(__file__).resolve().parents[2]
 TIMING = ("wall", "cpu")
@@ -196,7 +198,7 @@ def test_report_reproduces_committed_tables(name, tmp_path):
     shutil.copytree(src / name, work / name)
     store = (src / name / meta["store"]).resolve()
     shutil.copytree(store, (work / name / meta["store"]).resolve(), dirs_exist_ok=True)
-    report_study(work / name)
+    report_study(work / name, STUDIES)
     tables = [p for p in (src / name).iterdir() if p.suffix in (".csv", ".md")]
     assert len(tables) >= 2
     for p in tables:
@@ -219,15 +221,16 @@ def test_refresh_only_one_method_keeps_the_others_records(tmp_path, monkeypatch)
     first = json.loads((tmp_path / "meta.json").read_text())["cases"]
     with pytest.raises(ValueError, match="has no fdtd cases; its methods: csph, sph"):
         run_study(toy, tmp_path, resume=True, only=("fdtd",))
-    old = hs.code_version()
-    monkeypatch.setattr(hs, "code_version", lambda: old + "-changed")
+    old_sph = hs.spec_code_version(toy.cases(False)[0].canonical())
+    old = hs.spec_code_version(toy.cases(False)[1].canonical())
+    monkeypatch.setattr(hs, "spec_code_version", lambda canon: old + "-changed")
     run_study(toy, tmp_path, resume=True, only=("csph",))
     second = json.loads((tmp_path / "meta.json").read_text())
     assert second["cases"][0]["key"] == first[0]["key"]  # sph kept
     assert second["cases"][1]["key"] != first[1]["key"]  # csph recomputed
     assert second["refreshed_methods"] == ["csph"]
     rows = pd.read_csv(tmp_path / "runs.csv")
-    assert list(rows.code_version) == [old, old + "-changed"]
+    assert list(rows.code_version) == [old_sph, old + "-changed"]
     assert rows.correction.isna().iloc[0] and rows.correction.iloc[1] == "consistent"
     # a full run under the changed code recomputes the sph case as well
     run_study(toy, tmp_path, resume=True)

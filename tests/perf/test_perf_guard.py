@@ -8,7 +8,7 @@ import numpy as np
 
 from harness.perf import hotpaths as hp
 from harness.perf import guard as perfguard
-from methods import sph_ops
+from methods.sph import ops as sph_ops
 
 BASELINE = Path(__file__).parent / "perf_baseline.json"
 

@@ -1,0 +1,156 @@
+"""Re-key a results tree's case store after the definition of a key changed.
+
+``python -m harness.study.rekey results [--verify K] [--dry-run]``:
+1. with ``--verify K``, recompute the K cheapest stored cases of each (problem, method, form,
+   layout) group and compare every row value but timings with the record, exactly; any
+   difference stops the migration before anything is written;
+2. give every record that a committed study lists a new key, built from its canonical spec and
+   the current code version of its method and problem, write it under that key (the record
+   keeps ``rekeyed_from``: its old key and code version), point each study's ``meta.json`` at
+   the new keys and remove the old files of the records moved.
+Records no study lists are left as they are.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import shutil
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+from ..output.records import write_json
+from .keys import case_key
+from .runner import _identity, spec_code_version
+from .store import CaseStore
+from .worker import run_spec
+
+#: row fields that are measurements of time or of the machine, not numbers of the case
+TIMING_PREFIXES = ("wall_", "cpu_")
+
+
+def _studies(results: Path) -> list[tuple[Path, dict]]:
+    out = []
+    for m in sorted(results.glob("*/meta.json")):
+        meta = json.loads(m.read_text())
+        if "cases" in meta and "store" in meta:
+            out.append((m, meta))
+    return out
+
+
+def _same(a, b) -> bool:
+    if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
+        return True
+    return a == b
+
+
+def compare_rows(stored: list[dict], fresh: list[dict]) -> list[str]:
+    """Every differing non-timing value, as text (empty when the rows agree exactly)."""
+    diffs = []
+    for i, (s, f) in enumerate(zip(stored, fresh)):
+        for k, v in s.items():
+            if k.startswith(TIMING_PREFIXES) or k in ("code_version",):
+                continue
+            if k in f and not _same(v, f[k]):
+                diffs.append(f"row {i} {k}: stored {v!r}, recomputed {f[k]!r}")
+    if len(stored) != len(fresh):
+        diffs.append(f"{len(stored)} stored rows, {len(fresh)} recomputed")
+    return diffs
+
+
+def sample(records: list[dict], per_group: int) -> list[dict]:
+    """The ``per_group`` cheapest records (points x steps) of each problem, method, form,
+    layout and code version that computed them."""
+    groups = defaultdict(list)
+    for r in records:
+        s = r["spec"]
+        form = s["disc"].get("correction") if s["method"] == "csph" else ""
+        computed_by = r.get("rekeyed_from", {}).get("code_version", r["code_version"])
+        groups[(s["problem"], s["method"], form, s["disc"].get("layout"), computed_by)].append(r)
+    cost = lambda r: max((row.get("n_points") or 0) * (row.get("steps") or 0) for row in r["rows"])  # noqa: E731
+    return [r for g in groups.values() for r in sorted(g, key=cost)[:per_group]]
+
+
+def verify(store: CaseStore, records: list[dict], per_group: int) -> int:
+    """Recompute a sample; print each comparison; return the number of disagreements."""
+    bad = 0
+    for rec in sample(records, per_group):
+        canon = _identity(rec["spec"])
+        fresh, arrays = run_spec((canon, rec["key"], "", {"threads": None}))
+        diffs = compare_rows(rec["rows"], fresh["rows"])
+        if rec.get("arrays") and arrays is not None:
+            old = store.arrays(rec["key"])
+            diffs += [f"array {k} differs" for k in old if not (old[k] == arrays[k]).all()]
+        s = canon["disc"]
+        print(f"verify {rec['key']} {canon['problem']} {canon['method']} "
+              f"{s.get('correction', '')} {s['layout']} delta {s['delta']} dx {s['dx']}: "
+              f"{'identical' if not diffs else '; '.join(diffs[:3])}")
+        bad += bool(diffs)
+    return bad
+
+
+def rekey(results: Path, per_group: int = 0, dry_run: bool = False) -> dict:
+    studies = _studies(results)
+    stores = {(m.parent / meta["store"]).resolve() for m, meta in studies}
+    if len(stores) != 1:
+        raise SystemExit(f"expected one shared store, found {sorted(map(str, stores))}")
+    store = CaseStore(stores.pop())
+    keys = sorted({c["key"] for _, meta in studies for c in meta["cases"]})
+    records = {k: store.load(k) for k in keys}
+    missing = [k for k, r in records.items() if r is None]
+    if missing:
+        raise SystemExit(f"{len(missing)} listed records are missing (first {missing[0]})")
+    if per_group and verify(store, list(records.values()), per_group):
+        raise SystemExit("recomputed cases differ from their records: nothing re-keyed")
+    mapping = {}
+    for k, rec in records.items():
+        canon = _identity(rec["spec"])
+        code = spec_code_version(canon)
+        mapping[k] = case_key(canon, code)
+        if dry_run or mapping[k] == k:
+            continue
+        new = {**rec, "key": mapping[k], "code_version": code, "spec": canon,
+               "rekeyed_from": {"key": k, "code_version": rec["code_version"]}}
+        if rec.get("arrays"):
+            shutil.copyfile(store.npz_path(k), store.npz_path(mapping[k]))
+            new["arrays"] = store.npz_path(mapping[k]).name
+        write_json(store.json_path(mapping[k]), new)
+    if len(set(mapping.values())) != len(mapping):
+        raise SystemExit("two listed records map to one new key; nothing changed in meta.json")
+    if not dry_run:
+        for path, meta in studies:
+            for c in meta["cases"]:
+                c["key"] = mapping[c["key"]]
+            write_json(path, meta)
+        for k, nk in mapping.items():
+            if nk != k:
+                store.json_path(k).unlink()
+                if store.npz_path(k).exists():
+                    store.npz_path(k).unlink()
+    print(f"re-keyed {sum(k != v for k, v in mapping.items())} of {len(mapping)} records "
+          f"listed by {len(studies)} studies{' (dry run)' if dry_run else ''}")
+    return mapping
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m harness.study.rekey", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("results", help="the results folder (its studies share one store)")
+    ap.add_argument("--verify", type=int, default=0, metavar="K",
+                    help="recompute the K cheapest cases of each group first")
+    ap.add_argument("--dry-run", action="store_true")
+    ap.add_argument("--verify-only", action="store_true",
+                    help="recompute the sample and compare, change nothing")
+    args = ap.parse_args(argv)
+    if args.verify_only:
+        studies = _studies(Path(args.results))
+        store = CaseStore((studies[0][0].parent / studies[0][1]["store"]).resolve())
+        keys = sorted({c["key"] for _, meta in studies for c in meta["cases"]})
+        return 1 if verify(store, [store.load(k) for k in keys], args.verify or 1) else 0
+    rekey(Path(args.results), args.verify, args.dry_run)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

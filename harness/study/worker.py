@@ -1,0 +1,78 @@
+"""What runs in a worker: one case spec -> its record (every outcome, even an exception)."""
+from __future__ import annotations
+
+import datetime as _dt
+import math
+import os
+import time
+import traceback
+
+from methods import Discretisation
+from problems import get_problem
+
+from ..output.provenance import provenance
+from .captures import CAPTURES
+from .case import EPS_KEYS, base_row, run_case
+from .threads import set_numba_threads
+
+
+def _failed_rows(spec: dict, message: str) -> list[dict]:
+    problem = get_problem(spec["problem"], **spec["problem_params"])
+    row0 = base_row(problem, spec["method"], Discretisation.from_dict(spec["disc"]))
+    return [{**row0, "t": t, **{k: math.nan for k in EPS_KEYS}, "diverged": False,
+             "error": message} for t in spec["times"]]
+
+
+def run_spec(task: tuple) -> tuple[dict, dict | None]:
+    """Run one case (in a worker); every outcome, even an exception, becomes a record."""
+    spec, key, code, context = task
+    import numba
+    # thread-local in numba: set here, in the thread that runs the case (Dask runs tasks in
+    # a thread of its own, not the one a worker initialiser ran in)
+    set_numba_threads(context.get("threads"))
+    w0 = time.perf_counter()
+    arrays = None
+    try:
+        problem = get_problem(spec["problem"], **spec["problem_params"])
+        disc = Discretisation.from_dict(spec["disc"])
+        capture = CAPTURES[spec["capture"]] if spec["capture"] else None
+        res = run_case(problem, spec["method"], disc, list(spec["times"]),
+                       keep_fields=capture is not None)
+        rows = res.records
+        status = "diverged" if any(r["diverged"] for r in rows) else "done"
+        error = next((r["error"] for r in rows if r["error"]), "")
+        if capture is not None and res.fields:
+            arrays = capture(problem, disc, res.fields)
+        tb = ""
+    except Exception as exc:  # recorded, and the study carries on
+        status, error, tb = "failed", f"{type(exc).__name__}: {exc}", traceback.format_exc()
+        rows = _failed_rows(spec, error)
+    worker = {"pid": os.getpid(), "numba_threads": numba.get_num_threads(), **context}
+    return _record(task, status, error, tb, rows, worker, time.perf_counter() - w0), arrays
+
+
+def _record(task: tuple, status: str, error: str, tb: str, rows: list[dict], worker: dict,
+            elapsed: float) -> dict:
+    spec, key, code, _ = task
+    return {"format": 1, "key": key, "code_version": code, "spec": spec, "status": status,
+            "error": error, "traceback": tb, "rows": rows, "provenance": provenance(),
+            "worker": worker, "elapsed_s": elapsed,
+            "finished": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")}
+
+
+def _broken(task: tuple, exc: BaseException) -> tuple[dict, None]:
+    """The record of a case whose worker died (killed, out of memory)."""
+    msg = f"worker lost: {type(exc).__name__}: {exc}"
+    return _record(task, "failed", msg, "", _failed_rows(task[0], msg), task[3], math.nan), None
+
+
+def _warm_up(specs: list[dict]) -> None:
+    """Compile (or load from cache) every method's kernels before a timed serial study."""
+    seen = set()
+    for spec in sorted(specs, key=lambda s: s["disc"]["dx"], reverse=True):
+        if spec["method"] in seen:
+            continue
+        seen.add(spec["method"])
+        problem = get_problem(spec["problem"], **spec["problem_params"])
+        disc = Discretisation.from_dict(spec["disc"])
+        run_case(problem, spec["method"], disc, [3 * disc.dt], keep_fields=False)
