@@ -46,9 +46,6 @@ class Discretisation:
         """Inverse of :meth:`as_dict` / :meth:`identity`."""
         return cls.make(**d)
 
-    def option(self, name: str, default: Any = None) -> Any:
-        return dict(self.options).get(name, default)
-
     def cfl(self, c0: float) -> float:
         """Courant number [S12]."""
         return c0 * self.dt / self.dx
