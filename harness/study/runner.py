@@ -11,6 +11,8 @@ import datetime as _dt
 import json
 import signal
 import sys
+import time
+from contextlib import closing
 from pathlib import Path
 
 from methods import Discretisation, get_method
@@ -18,11 +20,11 @@ from problems import PROBLEMS
 
 from ..output.provenance import provenance
 from ..output.records import write_json
-from .executors import get_executor, threads_per_worker
-from .keys import case_key, code_version
+from .executors import WAIT, get_executor, threads_per_worker
+from .keys import canonical_json, case_key, code_version
 from .report import report_study
 from .spec import Study
-from .store import CaseStore, relpath
+from .store import NO_SPACE, CaseStore, StoreFullError, relpath
 from .worker import _broken, _warm_up, run_spec
 
 
@@ -49,7 +51,12 @@ def run_study(study: Study, out: Path, quick: bool = False, resume: bool = False
     record the study's existing ``meta.json`` lists for it (checked to be the same case; it
     names the code version that computed it), so a change to one method does not recompute
     the others. Each row of ``runs.csv`` carries its record's code version. ``methods``
-    restricts the study to those registered methods."""
+    restricts the study to those registered methods.
+
+    Processes sharing a store share the work: each case is claimed just before it runs
+    (:class:`harness.study.store.Claims`); a case claimed by another process is come back to
+    and its record reused once stored, as is a record another process stored since this study
+    started. A full store raises :class:`StoreFullError` (every earlier record intact)."""
     if study.serial and (jobs != 1 or executor != "local"):
         raise ValueError(f"study {study.name!r} measures CPU time: it runs serially in this "
                          "process (--jobs 1 --executor local); never time inside a parallel sweep")
@@ -65,49 +72,173 @@ def run_study(study: Study, out: Path, quick: bool = False, resume: bool = False
     cs = CaseStore(Path(store) if store else out / "cases")
     kept = _kept_keys(study, out, cs, canon, only) if only else {}
     keys = [kept.get(i, k) for i, k in enumerate(keys)]
-    out.mkdir(parents=True, exist_ok=True)
-    meta = {"study": study.name, "description": study.description, "quick": quick,
-            "command": sys.argv, "store": relpath(cs.root, out), "executor": executor,
-            "jobs": jobs, "scheduler": scheduler, "code_versions": sorted(set(codes)),
-            "refreshed_methods": list(only) or "all",
-            "started": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-            "status": "running", "cases": [{"key": k, "tags": s.tags} for k, s in zip(keys, specs)],
-            **provenance()}
-    write_json(out / "meta.json", meta)
+    t_start = time.time()
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        meta = {"study": study.name, "description": study.description, "quick": quick,
+                "command": sys.argv, "store": relpath(cs.root, out), "executor": executor,
+                "jobs": jobs, "scheduler": scheduler, "code_versions": sorted(set(codes)),
+                "refreshed_methods": list(only) or "all",
+                "started": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+                "status": "running",
+                "cases": [{"key": k, "tags": s.tags} for k, s in zip(keys, specs)],
+                **provenance()}
+        write_json(out / "meta.json", meta)
+    except OSError as exc:
+        raise _no_space(exc, out) from None
 
-    def reusable(key: str) -> bool:
-        rec = cs.load(key) if resume else None
-        if rec is None or rec["status"] == "failed":
+    others = _other_versions(cs, canon, codes, set(keys))
+
+    def reusable(rec: dict | None, code: str) -> bool:
+        if rec is None or rec["status"] == "failed" or rec.get("code_version") != code:
             return False
         return not study.serial or rec["worker"].get("concurrency") == 1
 
     todo, seen = [], set(kept.values())
     for k, c, code in zip(keys, canon, codes):
-        if k not in seen and not reusable(k):
+        if k not in seen and not (resume and reusable(cs.load(k), code)):
             todo.append((c, k, code, {"executor": executor, "concurrency": jobs,
                                       "threads": threads_per_worker(jobs) if jobs > 1 else None}))
         seen.add(k)
+    ignored = (f"; {others} stored record{'s' if others != 1 else ''} of other code versions "
+               "ignored" if others else "")
     print(f"{study.name}: {len(set(keys))} cases, {len(set(keys)) - len(todo)} already stored, "
-          f"{len(todo)} to run ({executor}, {jobs} job{'s' if jobs > 1 else ''})", file=sys.stderr)
+          f"{len(todo)} to run ({executor}, {jobs} job{'s' if jobs > 1 else ''}){ignored}",
+          file=sys.stderr)
+
+    def stored_meanwhile(task: tuple) -> bool:
+        """A record of the case that another process stored since this study started."""
+        path = cs.json_path(task[1])
+        try:
+            if path.stat().st_mtime < t_start - FRESH_SLACK:
+                return False
+        except FileNotFoundError:
+            return False
+        rec = cs.load(task[1])
+        return rec is not None and rec.get("code_version") == task[2] and \
+            (not study.serial or rec["worker"].get("concurrency") == 1)
+
+    from tqdm import tqdm
+    from_others: list[str] = []
     old = signal.signal(signal.SIGTERM, _on_sigterm) if _main_thread() else None
     try:
-        if study.serial and todo:
-            _warm_up([t[0] for t in todo])
-        from tqdm import tqdm
-        with tqdm(total=len(todo), desc=study.name, unit="case", file=sys.stderr) as bar:
-            for _, (record, arrays) in ex.map_unordered(run_spec, todo, _broken):
-                cs.save(record, arrays)
-                bar.update()
-                if record["status"] != "done":
-                    bar.write(f"{study.name}: case {record['key']} {record['status']}: "
-                              f"{record['error']}", file=sys.stderr)
+        with cs.claims(log=lambda msg: tqdm.write(msg, file=sys.stderr)) as claims:
+            def take(task: tuple) -> str:
+                """'mine' (claimed by this process), 'stored' (by another one) or 'theirs'."""
+                if stored_meanwhile(task):
+                    return "stored"
+                if not claims.acquire(task[1]):
+                    return "theirs"
+                if stored_meanwhile(task):  # finished by another process just before the claim
+                    claims.release(task[1])
+                    return "stored"
+                return "mine"
+
+            def claimed_tasks():
+                """The cases to run, each claimed just before it is handed to the executor;
+                cases claimed by other processes are come back to until their record is
+                stored (reused) or their claim is released or stale (then run here)."""
+                pending, waiting = list(todo), False
+                while pending:
+                    rest, progress = [], False
+                    for task in pending:
+                        state = take(task)
+                        if state == "mine":
+                            progress = True
+                            yield task
+                        elif state == "stored":
+                            progress = True
+                            from_others.append(task[1])
+                            bar.update()
+                        else:
+                            rest.append(task)
+                    pending = rest
+                    if pending and not progress:  # only others' cases are left: wait for them
+                        if not waiting:
+                            waiting = True
+                            bar.write(f"{study.name}: {len(pending)} case(s) claimed by other "
+                                      f"processes ({_holders(claims, pending)}); waiting for "
+                                      "their records", file=sys.stderr)
+                        yield WAIT
+
+            if study.serial and todo:
+                _warm_up([t[0] for t in todo])
+            written: list[int] = []
+            with tqdm(total=len(todo), desc=study.name, unit="case", file=sys.stderr) as bar, \
+                    closing(ex.map_unordered(run_spec, claimed_tasks(), _broken)) as results:
+                for _, (record, arrays) in results:
+                    try:
+                        written.append(cs.save(record, arrays))
+                    except StoreFullError as exc:
+                        left = len(todo) - len(written) - len(from_others)
+                        per_case = (sum(written) // len(written)) if written else exc.needed
+                        raise exc.with_remaining(left, per_case) from None
+                    claims.release(record["key"])
+                    bar.update()
+                    if record["status"] != "done":
+                        bar.write(f"{study.name}: case {record['key']} {record['status']}: "
+                                  f"{record['error']}", file=sys.stderr)
     finally:
         if old is not None:
             signal.signal(signal.SIGTERM, old)
-    meta.update(status="finished",
-                finished=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"))
-    write_json(out / "meta.json", meta)
-    return report_study(out, {study.name: study}), meta
+    if from_others:
+        print(f"{study.name}: {len(from_others)} case(s) computed meanwhile by another process "
+              "sharing the store, reused", file=sys.stderr)
+    try:
+        meta.update(status="finished",
+                    finished=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"))
+        write_json(out / "meta.json", meta)
+        return report_study(out, {study.name: study}), meta
+    except OSError as exc:
+        raise _no_space(exc, out) from None
+
+
+#: a record whose file is at most this much older than the study's start counts as stored
+#: meanwhile by another process (file-system clocks run a little behind ``time.time()``)
+FRESH_SLACK = 1.0
+
+
+def _no_space(exc: OSError, out: Path) -> Exception:
+    """A full disk while writing the study's own files (meta.json, runs.csv, tables):
+    a :class:`StoreFullError` naming the folder; any other OSError as it is."""
+    if exc.errno not in NO_SPACE:
+        return exc
+    where = Path(exc.filename).parent if exc.filename else out
+    return StoreFullError(where, f"the study's own files ({Path(exc.filename or out).name})", 0,
+                          label="the study folder")
+
+
+def _holders(claims, pending: list[tuple]) -> str:
+    who = set()
+    for task in pending:
+        info, _ = claims.holder(task[1])
+        if info:
+            who.add(f"pid {info['pid']} on {info['host']}")
+    return ", ".join(sorted(who)) or "released meanwhile"
+
+
+def _other_versions(cs: CaseStore, canon: list[dict], codes: list[str], keys: set[str]) -> int:
+    """How many stored records are of one of these cases but of another code version (written
+    by older or newer code): they have other keys, so they are never read as data; counted
+    for the study's one-line summary."""
+    if not cs.root.is_dir():
+        return 0
+    want = {canonical_json(c): code for c, code in zip(canon, codes)}
+    n = 0
+    for path in cs.root.glob("*.json"):
+        if path.stem in keys:  # the study's own records
+            continue
+        try:
+            rec = json.loads(path.read_text())
+            spec = rec["spec"]
+            text = canonical_json(spec)
+            if text not in want:
+                text = canonical_json(_identity(spec))
+        except Exception:  # a corrupt record, or one of a method no longer registered
+            continue
+        if text in want and rec.get("code_version") != want[text]:
+            n += 1
+    return n
 
 
 def _identity(spec: dict) -> dict:

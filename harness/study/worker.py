@@ -13,6 +13,7 @@ from problems import get_problem
 from ..output.provenance import provenance
 from .captures import CAPTURES
 from .case import EPS_KEYS, base_row, run_case
+from .store import FORMAT
 from .threads import set_numba_threads
 
 
@@ -54,7 +55,7 @@ def run_spec(task: tuple) -> tuple[dict, dict | None]:
 def _record(task: tuple, status: str, error: str, tb: str, rows: list[dict], worker: dict,
             elapsed: float) -> dict:
     spec, key, code, _ = task
-    return {"format": 1, "key": key, "code_version": code, "spec": spec, "status": status,
+    return {"format": FORMAT, "key": key, "code_version": code, "spec": spec, "status": status,
             "error": error, "traceback": tb, "rows": rows, "provenance": provenance(),
             "worker": worker, "elapsed_s": elapsed,
             "finished": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")}
