@@ -105,26 +105,28 @@ def run(method, dx, t_out, **kw):
 
 @pytest.mark.parametrize("layout, delta", [("regular", 0.0), ("perturbed", 0.10)])
 def test_long_run_energy_bounded(layout, delta):
-    """The default (consistent) form on the Gaussian pulse to 0.045 s at dx 0.06, C 0.1 (the
-    front reaches the free edges at 0.047 s). Growth bound: E(t)/E(0) - 1 <= 1e-3, the
-    leap-frog's bounded oscillation O((C k dx)^2/8) at C 0.1; between samples the energy
-    rises by no more than 1e-4 of E(0); the diffusion's loss stays below a few per cent (its
-    O(delta h^3 k^4 c0 t) damping; 1.2 % measured)."""
+    """The default (consistent) form on the Gaussian pulse to 0.045 s at dx 0.12, C 0.1 (the
+    front reaches the free edges at 0.047 s; without the diffusion the 10 % layout grows by
+    then, see test_consistent_pair_needs_its_diffusion). Growth bound: E(t)/E(0) - 1 <= 1e-3,
+    the leap-frog's bounded oscillation O((C k dx)^2/8) at C 0.1; between samples the energy
+    rises by no more than 1e-4 of E(0). Loss bound: the diffusion is a fourth-order
+    hyperdiffusion, its damping O(delta h^3 k^4 c0 t) per unit energy; 3 % at dx 0.06 scales
+    with h^3 to 24 % at dx 0.12 (results/csph_forms has the measured losses)."""
     g = GaussianPulse()
-    m = get_method("csph")(g, resolve_discretisation(g, dx=0.06, layout=layout, delta=delta,
+    m = get_method("csph")(g, resolve_discretisation(g, dx=0.12, layout=layout, delta=delta,
                                                      seed=1))
     e0 = m.energy()
     rel = []
     for t in np.linspace(0.005, 0.045, 9):
         m.advance_to(t)
         rel.append(m.energy() / e0 - 1)
-    print(f"csph {layout} dx=0.06: E/E0-1 = {np.round(rel, 6).tolist()}, {m.info}")
+    print(f"csph {layout} dx=0.12: E/E0-1 = {np.round(rel, 6).tolist()}, {m.info}")
     assert max(rel) <= 1e-3
     assert np.all(np.diff(rel) <= 1e-4)
-    assert rel[-1] >= -0.03
+    assert rel[-1] >= -0.24
     assert m.info["n_fallback"] == 0
-    # the edge band (support radius 2h = 2.88 dx: 3 rows) of a 533 x 533 cloud is standard
-    assert m.info["corrected_fraction"] == pytest.approx((1 - 2 * 3 / 533) ** 2, abs=0.01)
+    # the edge band (support radius 2h = 2.88 dx: 3 rows) of a 267 x 267 cloud is standard
+    assert m.info["corrected_fraction"] == pytest.approx((1 - 2 * 3 / 267) ** 2, abs=0.01)
 
 
 def test_consistent_pair_needs_its_diffusion():

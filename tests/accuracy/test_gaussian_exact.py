@@ -92,13 +92,53 @@ def test_radial_symmetry_and_direction(pulse):
     assert abs(e.u[2] + e.u[0]) <= 1e-15 and abs(e.v[1] - e.u[0]) <= 1e-15
 
 
-def test_million_points_speed(benchmark):
-    """1e6 points at one new time (table build + interpolation); figure in the README."""
+def _direct(pulse, r, t, chunk=400):
+    """[S22] at radii r by composite 20-point Gauss-Legendre quadrature, independent of the
+    table's rule: two panels per period of the fastest oscillation (of
+    ``cos(c0 xi t) J0(xi r)``, xi-frequency r + c0 t), half the table's panel width, cut at
+    ``xi = sqrt(160 alpha)`` (integrand below exp(-40)). Its error is far below round-off;
+    the sums' round-off is ~1e-16 of the summed magnitudes, ~1e-15 A."""
+    a, c0, A = pulse.alpha, pulse.c0, pulse.A
+    xi_max = math.sqrt(4 * a * 40)
+    panels = int(math.ceil(xi_max * (float(np.max(r)) + c0 * t) / math.pi)) + 8
+    nodes, weights = np.polynomial.legendre.leggauss(20)
+    edges = np.linspace(0.0, xi_max, panels + 1)
+    half = 0.5 * np.diff(edges)
+    xi = ((edges[:-1] + half)[:, None] + half[:, None] * nodes).ravel()
+    w = (half[:, None] * weights).ravel() * np.exp(-xi**2 / (4 * a)) * xi
+    wp = w * np.cos(c0 * xi * t) * A / (2 * a)
+    wu = w * np.sin(c0 * xi * t) * A / (2 * a * pulse.rho0 * c0)
+    p, u = np.empty(r.size), np.empty(r.size)
+    for s in range(0, r.size, chunk):
+        z = np.multiply.outer(r[s:s + chunk], xi)
+        p[s:s + chunk] = j0(z) @ wp
+        u[s:s + chunk] = j1(z) @ wu
+    return p, u
+
+
+def test_tabulated_solution_within_interpolation_bound(pulse):
+    """1e6 random points over the domain at one new time (the table build and the vectorised
+    quintic Hermite interpolation the solvers use; its speed is tests/perf's
+    test_gaussian_exact): the class docstring's bound ``h^6 max|f^(6)| / 46080 < 1e-13 A`` for
+    the interpolation holds against direct quadrature of [S22] at 2000 of the points, and
+    the fields have the structure of the solution at all of them (radial velocity,
+    rho' = p'/c0^2). Tolerance: the bound, 1e-13 A (and 1e-13 A/(rho0 c0) for the velocity),
+    the direct sums' round-off being ~1e-15 A."""
     rng = np.random.default_rng(0)
     x, y = rng.uniform(-16, 16, (2, 1_000_000))
-
-    def run():
-        return GaussianPulse().exact(x, y, 0.03)
-
-    e = benchmark.pedantic(run, rounds=3, iterations=1, warmup_rounds=1)
-    assert np.isfinite(e.p).all()
+    t = 0.03
+    e = pulse.exact(x, y, t)
+    assert np.isfinite(e.p).all() and np.isfinite(e.u).all()
+    np.testing.assert_array_equal(e.rho, e.p / pulse.c0**2)
+    r = np.hypot(x, y)
+    ur = e.u * x / r + e.v * y / r
+    # u = u_r x/r, v = u_r y/r: u y - v x is round-off of u_r (a few 1e-16)
+    assert np.max(np.abs(e.u * y - e.v * x) / r) <= 1e-15 * np.max(np.abs(ur))
+    pick = rng.choice(x.size, 2000, replace=False)
+    p_d, u_d = _direct(pulse, r[pick], t)
+    err_p = np.max(np.abs(e.p[pick] - p_d))
+    err_u = np.max(np.abs(ur[pick] - u_d))
+    print(f"max |tabulated - direct|: p' {err_p:.2e} A, u {err_u:.2e} A/(rho0 c0)"
+          f" (scaled: {err_u * pulse.rho0 * pulse.c0 / pulse.A:.2e})")
+    assert err_p <= 1e-13 * pulse.A
+    assert err_u <= 1e-13 * pulse.A / (pulse.rho0 * pulse.c0)

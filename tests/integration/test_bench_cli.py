@@ -1,12 +1,19 @@
 """harness bench: its pieces, the numba cache across processes, and no allocation per step."""
 import json
 import os
+import re
 import subprocess
 import sys
+from collections import Counter
+from pathlib import Path
 
+import numpy as np
+import pytest
 
 from harness.perf import bench
 from harness.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
 
 CACHE_PROBE = """
 from methods.sph import ops as sph_ops
@@ -57,13 +64,64 @@ def test_targets_and_render_from_a_result_dict():
 
 
 def test_bench_render_of_the_committed_result(capsys):
-    path = os.path.join(os.path.dirname(__file__), "..", "results", "bench", "bench.json")
-    data = json.load(open(path))
+    """The committed results/bench/bench.json is self-consistent and bench.md is its
+    rendering: each derived number equals its recomputation from the measured ones (rates
+    from work and seconds, ratios, the roofline from 72 B a cell-update and the copy
+    bandwidth, the scaling exponents from their points), each target's met flag follows from
+    its value and threshold, and `harness bench --render` prints exactly the committed
+    bench.md. A 1 % error in any of these fails."""
+    path = ROOT / "results" / "bench" / "bench.json"
+    data = json.loads(path.read_text())
     for key in ("fdtd_cell_updates_per_s", "fdtd_vs_devito_ratio", "fdtd_roofline_fraction",
                 "sph_pair_visits_per_s", "neighbour_build_vs_pysph_ratio",
                 "plane_wave_published_case_s", "scaling_exponent", "threads", "machine",
                 "versions"):
         assert key in data
+    approx = lambda v: pytest.approx(v, rel=1e-12)  # noqa: E731
+    g = data["fdtd_grid"]
+    assert data["fdtd_cell_updates_per_s"] == approx(g["n"] ** 2 * g["steps"] / g["seconds"])
+    assert data["fdtd_vs_devito_ratio"] == approx(data["fdtd_cell_updates_per_s"]
+                                                  / data["devito_cell_updates_per_s"])
+    bw = data["copy_bandwidth_bytes_per_s"][str(data["threads"])]
+    assert data["fdtd_roofline_fraction"] == approx(data["fdtd_cell_updates_per_s"] * 72 / bw)
+    assert data["neighbour_build_vs_pysph_ratio"] == approx(data["pysph_all_lists_s"]
+                                                            / data["neighbour_build_s"])
+    # 500^2 particles at dx = 1, radius 2 * 1.44 + 0.05: neighbour pairs counted on the lattice
+    side, radius = 500, 2 * 1.44 + 0.05
+    s = np.arange(-3, 4)
+    sx, sy = np.meshgrid(s, s, indexing="ij")
+    inside = (sx**2 + sy**2 < radius**2) & ((sx != 0) | (sy != 0))
+    pairs = np.sum((side - np.abs(sx[inside])) * (side - np.abs(sy[inside])))
+    assert data["sph_particles"] == side**2
+    assert data["sph_mean_neighbours"] == approx(pairs / side**2)
     assert set(data["scaling_exponent"]) == {"sph", "csph", "fdtd"}
-    assert main(["bench", "--render", path]) == 0
-    assert "harness bench" in capsys.readouterr().out
+    for m, sc in data["scaling"].items():
+        n = [q["n_points"] for q in sc["points"]]
+        t = [q["seconds_per_step"] for q in sc["points"]]
+        p = np.polyfit(np.log(n), np.log(t), 1)[0]
+        assert sc["exponent"] == approx(p) and data["scaling_exponent"][m] == approx(p), m
+    for t in data["targets"]:
+        key = t["key"]
+        v = (data["scaling_exponent"][key.split(".", 1)[1]] if key.startswith("scaling_exponent.")
+             else data[key])
+        assert t["value"] == v, key
+        if t["target"].startswith("in ["):
+            lo, hi = (float(x) for x in t["target"][4:-1].split(","))
+            assert t["met"] == (lo <= v <= hi), key
+        else:
+            op, thr = t["target"].split()
+            assert t["met"] == (v >= float(thr) if op == ">=" else v <= float(thr)), key
+    assert len(data["targets"]) == 5 + 3 and {t["key"] for t in data["targets"]} >= {
+        f"scaling_exponent.{m}" for m in ("sph", "csph", "fdtd")}
+    assert main(["bench", "--render", str(path)]) == 0
+    printed = capsys.readouterr().out
+    md = (ROOT / "results" / "bench" / "bench.md").read_text()
+    # bench.md was rendered from the live dict, --render from the JSON, whose keys are sorted:
+    # rows built from dicts (csph forms, memory, scaling) may come in another order, so the
+    # comparison is of the row labels and of every number shown, as multisets
+    number = re.compile(r"[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
+    label = lambda text: Counter(line.split("|")[1].strip() for line in text.splitlines()  # noqa: E731
+                                 if line.startswith("| ") and not line.startswith("|---"))
+    assert label(printed) == label(md)
+    assert Counter(number.findall(printed)) == Counter(number.findall(md))
+    assert printed.splitlines()[:3] == md.splitlines()[:3]  # title, machine, versions, commit

@@ -6,8 +6,14 @@ import pandas as pd
 import pytest
 
 from harness.cli import main
-from harness.analysis.design import L27Design, anova, two_way_means
+from harness.analysis.design import L27Design
+from harness.analysis.norms import error_norms
 from harness.studies import STUDIES, sweeps, taguchi
+from harness.studies.plane_wave import QUICK_PROBLEM, QUICK_TIME
+from methods import Discretisation, get_method
+from problems import PlaneWave
+
+from . import spec_anova
 
 
 @pytest.fixture(scope="module")
@@ -23,29 +29,49 @@ def run(store, name: str):
 
 
 def test_taguchi_quick(store):
+    """taguchi --quick: run r of the L27 table is at the SPEC §8 levels (a, b, c) = (r // 9,
+    (r // 3) % 3, r % 3) of its factors, and two runs redone here directly (sph on the quick
+    plane wave, errors [S24]) give its eps values (rel 1e-9); each ANOVA table equals the
+    SPEC §8 ANOVA done by hand in exact arithmetic, and the AxB table holds the mean eps_pre of
+    the 3 runs of each (dx, h) cell, with the optimum the smallest (so a 1 % error anywhere
+    in the chain from run to table fails)."""
     out = run(store, "taguchi")
     l27 = pd.read_csv(out / "l27.csv")
-    des = taguchi.design(True)
     assert list(l27.run) == list(range(1, 28)) and (l27.status == "done").all()
-    # each run carries the design's levels, and every pair of factor columns is balanced
+    r0 = l27.run - 1
+    lv = {"A": r0 // 9, "B": (r0 // 3) % 3, "C": r0 % 3}
     for f, col in (("A", "dx"), ("B", "h"), ("C", "dt")):
-        assert np.array_equal(l27[f], des.factor_levels(f))
-        assert np.allclose(l27[col], np.asarray(des.levels[f])[l27[f]])
-    pairs = pd.crosstab(l27.A, l27.B).to_numpy()
-    assert (pairs == 3).all()
+        assert np.array_equal(l27[f], lv[f]), f
+        assert np.array_equal(l27[col], np.asarray(taguchi.QUICK_LEVELS[f])[lv[f]]), col
+    pw = PlaneWave(**QUICK_PROBLEM)
+    for run_no in (1, 14):  # levels (0, 0, 0) and (1, 1, 1): every factor differs
+        row = l27.iloc[run_no - 1]
+        a, b, c = (run_no - 1) // 9, ((run_no - 1) // 3) % 3, (run_no - 1) % 3
+        disc = Discretisation.make(dx=taguchi.QUICK_LEVELS["A"][a], h=taguchi.QUICK_LEVELS["B"][b],
+                                   dt=taguchi.QUICK_LEVELS["C"][c])
+        eps = error_norms(pw, get_method("sph")(pw, disc).advance_to(QUICK_TIME))
+        for resp in taguchi.RESPONSES:
+            assert row[resp] == pytest.approx(eps[resp], rel=1e-9), (run_no, resp)
     for resp in taguchi.RESPONSES:
-        tab = pd.read_csv(out / f"anova_{resp}.csv")
-        ref = anova(l27[resp].to_numpy(), des)
-        assert list(tab.source) == ["A", "B", "C", "AB", "AC", "BC", "Error", "Total"]
-        assert np.allclose(tab.sum_sq, ref.sum_sq, rtol=1e-8, atol=0)
-        # the 13 columns' SS add up to the total (SPEC §8)
-        assert tab.sum_sq.iloc[:7].sum() == pytest.approx(tab.sum_sq.iloc[7], rel=1e-9)
+        tab = pd.read_csv(out / f"anova_{resp}.csv").set_index("source")
+        want = spec_anova.anova(l27[resp].to_numpy())
+        assert list(tab.index) == list(want)
+        for src, cells in want.items():
+            for col, v in cells.items():
+                if v is None:
+                    assert pd.isna(tab.at[src, col]), (resp, src, col)
+                else:
+                    assert tab.at[src, col] == pytest.approx(v, rel=1e-9, abs=1e-300), (resp, src, col)
     tw = pd.read_csv(out / "two_way_AB.csv")
-    ref = two_way_means(l27.eps_pre.to_numpy(), des)
-    assert np.allclose(np.sort(tw.eps_pre_mean), np.sort(ref.to_numpy().ravel()), rtol=1e-9)
-    assert "Optimum A-B combination" in (out / "two_way_AB.md").read_text()
+    means = l27.groupby(["dx", "h"]).eps_pre.agg(["mean", "size"])
+    assert len(tw) == 9 and (means["size"] == 3).all()
+    for t in tw.itertuples():
+        assert t.eps_pre_mean == pytest.approx(means.at[(t.dx, t.h), "mean"], rel=1e-12), t
+    best = means["mean"].idxmin()
+    md = (out / "two_way_AB.md").read_text()
+    assert f"Optimum A-B combination: dx = {best[0]:g} m, h = {best[1]:g} m" in md
     for f in ("main_effects.png", "interaction_AB.svg", "anova_eps_pre.md"):
-        assert (out / f).exists()
+        assert (out / f).stat().st_size > 0
 
 
 def test_sweep_cfl_quick(store):

@@ -16,8 +16,11 @@ from hypothesis import strategies as st
 from harness.cli import EXIT_USAGE, main
 from harness.studies import STUDIES
 
+from . import spec_anova
+
 ROOT = Path(__file__).resolve().parents[2]
-FIXTURES = ROOT.parent / "shared" / "fixtures"
+#: the published tables, inside the repository (tests/fixtures/README.md: what, from where)
+FIXTURES = ROOT / "tests" / "fixtures"
 
 hostile_number = st.one_of(
     st.sampled_from(["0", "-1", "nan", "inf", "-inf", "1e308", "1e-308", "abc", "", "0x10",
@@ -103,11 +106,36 @@ def test_anova_never_tracebacks(rows, column, junk, scale, tmp_path_factory, cap
 
 
 def test_anova_on_the_fixture_and_on_bad_files(tmp_path, capsys):
+    """`harness anova` on the published eps_pre values (no --scale): every number of the
+    written anova.csv equals the SPEC §8 ANOVA done by hand in exact arithmetic
+    (:mod:`.spec_anova`), to the 10 digits it is written with, so a 1 % error in any sum of
+    squares, dof, F, p or percentage fails; the printed table names each source and the
+    significant ones. A missing column is refused, naming the columns, and writes nothing."""
     fx = FIXTURES / "taguchi_table4_pre.csv"
-    assert main(["anova", str(fx), "--response", "eps_pre_e3", "--out", str(tmp_path)]) == 0
-    assert "Total" in capsys.readouterr().out
-    assert main(["anova", str(fx), "--response", "nope", "--out", str(tmp_path)]) == EXIT_USAGE
-    assert "available columns" in capsys.readouterr().err
+    assert fx.is_file(), f"fixture missing: {fx}"
+    out = tmp_path / "ok"
+    assert main(["anova", str(fx), "--response", "eps_pre_e3", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    data = pd.read_csv(fx, comment="#", dtype={"eps_pre_e3": str})
+    assert data["run"].tolist() == list(range(1, 28))
+    want = spec_anova.anova(data["eps_pre_e3"])
+    got = pd.read_csv(out / "anova.csv").set_index("source")
+    assert list(got.index) == ["A", "B", "C", "AB", "AC", "BC", "Error", "Total"]
+    for src, row in want.items():
+        for col, v in row.items():
+            if v is None:
+                assert pd.isna(got.at[src, col]), (src, col)
+            else:
+                assert got.at[src, col] == pytest.approx(v, rel=1e-8, abs=1e-300), (src, col)
+    starts = {line.split()[0] for line in printed.splitlines() if line.split()}
+    assert set(want) <= starts  # one printed row per source
+    sig = [s for s, r in want.items() if r["p_value"] is not None and r["p_value"] < 0.05]
+    assert sig == ["A", "B", "AB"]
+    assert f"significant at the 5 % level: {', '.join(sig)}" in printed
+    bad = tmp_path / "bad"
+    assert main(["anova", str(fx), "--response", "nope", "--out", str(bad)]) == EXIT_USAGE
+    assert "available columns: run, eps_pre_e3" in capsys.readouterr().err
+    assert not bad.exists()
 
 
 def test_memory_estimate_refuses_a_run_that_cannot_fit(tmp_path, capsys):

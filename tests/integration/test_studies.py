@@ -184,9 +184,35 @@ COMMITTED = sorted(p.parent.name for p in (ROOT / "results").glob("*/meta.json")
                    if "study" in json.loads(p.read_text()))
 
 
-def test_full_size_results_are_committed():
-    assert {"table9", "convergence", "snapshots", "cputime", "taguchi", "sweep-cfl", "sweep-ratio",
-            "sweep-dx"} <= set(COMMITTED)
+#: the committed convergence study predates csph's consistent form: its 12 csph cases were run
+#: with correction "gradient" (table9, snapshots and cputime were refreshed, convergence was
+#: not). Strict: once refreshed (`harness study convergence --resume --only csph`) the
+#: marker must go.
+STALE = pytest.mark.xfail(strict=True, reason="results/convergence: csph cases computed with "
+                          "correction 'gradient', the study now runs 'consistent'")
+FULL_SIZE = ("table9", pytest.param("convergence", marks=STALE), "snapshots", "cputime",
+             "taguchi", "sweep-cfl", "sweep-ratio", "sweep-dx")
+
+
+@pytest.mark.parametrize("name", FULL_SIZE)
+def test_full_size_results_are_committed(name):
+    """Each study's committed results are its full-size (not --quick) run, finished, with a
+    stored record for every case of the full-size case list, computed for that very case (its
+    stored spec is the case's canonical spec: same problem, method, dx, h, dt, layout, seed,
+    options and output times), and one tidy row per case and output time."""
+    assert name in COMMITTED
+    src = ROOT / "results" / name
+    meta = json.loads((src / "meta.json").read_text())
+    assert meta["study"] == name and meta["quick"] is False and meta["status"] == "finished"
+    store = CaseStore((src / meta["store"]).resolve())
+    recs = [store.load(c["key"]) for c in meta["cases"]]
+    assert all(r is not None for r in recs), "a listed case has no readable record"
+    specs = STUDIES[name].cases(False)
+    canon = lambda d: json.dumps(d, sort_keys=True)  # noqa: E731
+    assert sorted(canon(r["spec"]) for r in recs) == sorted(canon(c.canonical()) for c in specs)
+    assert {r["status"] for r in recs} <= {"done", "diverged"}
+    rows = pd.read_csv(src / "runs.csv")
+    assert len(rows) == sum(len(r["spec"]["times"]) for r in recs)
 
 
 @pytest.mark.parametrize("name", COMMITTED)

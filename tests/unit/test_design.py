@@ -10,15 +10,17 @@ import pytest
 from harness.cli import anova as anova_cmd
 from harness.analysis.design import L27Design, anova, column_ss, optimum, read_responses, two_way_means
 
-FIXTURES = Path(__file__).resolve().parents[3] / "shared" / "fixtures"
+#: the published tables, inside the repository (tests/fixtures/README.md: what, from where)
+FIXTURES = Path(__file__).resolve().parents[1] / "fixtures"
 PRE = FIXTURES / "taguchi_table4_pre.csv"
 PUBLISHED = FIXTURES / "taguchi_table5_anova.csv"
 
 
 @pytest.fixture
 def fixture_files():
-    if not (PRE.exists() and PUBLISHED.exists()):
-        pytest.skip(f"fixtures not found in {FIXTURES}")
+    """The two published tables; a missing file fails the tests that need it (never a skip)."""
+    missing = [p.name for p in (PRE, PUBLISHED) if not p.is_file()]
+    assert not missing, f"fixture file(s) {missing} missing from {FIXTURES}"
     return PRE, PUBLISHED
 
 

@@ -1,9 +1,9 @@
-"""Kernels [S5]: normalisation, second moment, derivative, antisymmetric gradient."""
+"""Kernels [S5]: normalisation, second moment, derivative, the 2D gradient the solvers use."""
 import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from methods.sph.kernels import KERNELS, get_kernel
+from methods.sph.kernels import KERNELS, get_kernel, kernel_f
 
 # 2D second moments  int r^2 W dA  in units of h^2, by hand:
 # cubic: (10/7pi) 2pi [3/28 + 4/35] = 31/49;  Wendland C2: 7/2 * 16 [B(4,5) + 4 B(5,5)] = 5/9
@@ -36,15 +36,25 @@ def test_derivative_matches_finite_difference(name):
 
 
 @pytest.mark.parametrize("name", list(KERNELS))
-def test_gradient_antisymmetric(name):
+def test_gradient_matches_2d_finite_difference(name):
+    """``grad_i W_ij = F(r) x_ij`` as the solvers form it (``kernel_f``, the numba function the
+    pair loops call, not ``dwdr``), against central differences of ``W(|x_i - x_j|)`` in x and
+    in y at random 2D offsets over the whole support, a few near r = 0 where F must stay
+    finite: catches a wrong factor in any branch of F, a sign (gradient pointing outward) or
+    a mismatch between F and W."""
     k, h = KERNELS[name], 0.2
     rng = np.random.default_rng(5)
-    xi, xj = rng.uniform(0, 0.5, (2, 1000, 2))
-    def grad(a, b):
-        d = a - b
-        r = np.hypot(d[:, 0], d[:, 1])
-        return (k.dwdr(r, h) / r)[:, None] * d
-    np.testing.assert_array_equal(grad(xi, xj), -grad(xj, xi))
+    r = np.r_[rng.uniform(0, 1.02 * k.support * h, 600), rng.uniform(0, 0.02 * h, 20), 0.0]
+    theta = rng.uniform(0, 2 * np.pi, r.size)
+    d = np.stack([r * np.cos(theta), r * np.sin(theta)], axis=1)  # x_ij = x_i - x_j
+    e = 1e-6 * h
+    w = lambda p: k.w(np.hypot(p[:, 0], p[:, 1]), h)  # noqa: E731
+    fd = np.stack([(w(d + e * a) - w(d - e * a)) / (2 * e) for a in np.eye(2)], axis=1)
+    f = np.array([kernel_f(k.kid, ri, h) for ri in r])
+    assert np.all(np.isfinite(f)) and np.all(f[r >= k.support * h] == 0)
+    grad = f[:, None] * d
+    scale = np.max(np.abs(grad))
+    assert np.max(np.abs(fd - grad)) <= 1e-6 * scale
 
 
 def test_unknown_kernel_names_choices():
