@@ -191,6 +191,12 @@ def _exponent_range(col, methods=("sph", "csph")):
     return float(v.min()), float(v.max())
 
 
+def _perturbation_ratios() -> tuple[float, ...]:
+    """csph's and sph's 10 % error over their regular one at 0.04 s, dx 0.12 and 0.06."""
+    return tuple(t9(m, 0.04, dx, "10%") / t9(m, 0.04, dx, "regular")
+                 for m in ("csph", "sph") for dx in (0.12, 0.06))
+
+
 # ---------------------------------------------------------------- derived numbers
 
 #: (document, template, values): ``template.format(*values())`` must occur in the document
@@ -198,10 +204,7 @@ DERIVED = [
     # README: the headline bullets
     (README, "at 0.04 s its 10 % error is {:.3f}x its regular one at dx 0.12 and {:.3f}x at dx "
              "0.06 (sph {:.3f}x and {:.3f}x;",
-     lambda: (t9("csph", 0.04, 0.12, "10%") / t9("csph", 0.04, 0.12, "regular"),
-              t9("csph", 0.04, 0.06, "10%") / t9("csph", 0.04, 0.06, "regular"),
-              t9("sph", 0.04, 0.12, "10%") / t9("sph", 0.04, 0.12, "regular"),
-              t9("sph", 0.04, 0.06, "10%") / t9("sph", 0.04, 0.06, "regular"))),
+     _perturbation_ratios),
     (README, "beats sph by {:.0f} % at dx 0.12 and {:.2f}x at dx 0.06",
      lambda: (100 * (1 - t9("csph", 0.04, 0.12, "10%") / t9("sph", 0.04, 0.12, "10%")),
               t9("sph", 0.04, 0.06, "10%") / t9("csph", 0.04, 0.06, "10%"))),
@@ -250,10 +253,7 @@ DERIVED = [
                                   ("sph", "10%")))),
     (RESULTS, "its 10 % error is {:.3f}x its regular-layout error at dx 0.12 and {:.3f}x at dx "
               "0.06 (sph: {:.3f}x and {:.3f}x)",
-     lambda: (t9("csph", 0.04, 0.12, "10%") / t9("csph", 0.04, 0.12, "regular"),
-              t9("csph", 0.04, 0.06, "10%") / t9("csph", 0.04, 0.06, "regular"),
-              t9("sph", 0.04, 0.12, "10%") / t9("sph", 0.04, 0.12, "regular"),
-              t9("sph", 0.04, 0.06, "10%") / t9("sph", 0.04, 0.06, "regular"))),
+     _perturbation_ratios),
     (RESULTS, "standard deviations at most {} of the mean", lambda: (sci(_t9_sd_rel(), 1),)),
     (RESULTS, "csph beats sph by {:.0f} % at dx 0.12", lambda: (
         100 * (1 - t9("csph", 0.04, 0.12, "10%") / t9("sph", 0.04, 0.12, "10%")),)),
