@@ -1,7 +1,7 @@
 """The hot paths, each as a ready-to-call workload with its unit of work.
 
 One definition serves the pytest-benchmark suite (``tests/perf/test_bench.py``), the CI regression
-guard (:mod:`harness.perfguard`) and ``harness bench`` (:mod:`harness.bench`), so the three
+guard (:mod:`harness.perf.guard`) and ``harness bench`` (:mod:`harness.perf.bench`), so the three
 always time the same code. Builders allocate and warm the JIT; the returned callable does only
 the timed work and allocates nothing of its own.
 """

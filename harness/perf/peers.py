@@ -5,7 +5,7 @@
   float64), OpenMP on the same threads as numba.
 - PySPH: ``LinkedListNNPS`` binning the same particles as our neighbour build.
 
-Each builder returns a :class:`~harness.hotpaths.Workload` doing the same work as ours, or raises
+Each builder returns a :class:`~harness.perf.hotpaths.Workload` doing the same work as ours, or raises
 ImportError when the peer is not installed.
 """
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Numba kernels of corrective SPH [S13]-[S16] (kernel-gradient correction).
 
 The 2x2 symmetric matrices ``L = M^{-1}`` are stored as ``L[:, 0] = L_xx, L[:, 1] = L_xy,
-L[:, 2] = L_yy``. Two adjoint pairs (see :mod:`methods.csph`): the corrected gradient [S14]
+L[:, 2] = L_yy``. Two adjoint pairs (see :mod:`methods.sph.csph`): the corrected gradient [S14]
 (:func:`acceleration_corrected`) with its adjoint divergence (:func:`continuity_adjoint`), and
 the corrected divergence [S15] (:func:`continuity_rate`) with its adjoint gradient
 (:func:`acceleration_adjoint`); and the consistent pair, both operators corrected

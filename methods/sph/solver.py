@@ -1,7 +1,7 @@
 """Standard SPH for linear acoustics [S4]-[S12] behind the Method interface.
 
 The Python class owns set-up, boundaries and the leap-frog loop [S10]; the arithmetic is in
-numba (:mod:`methods.sph_ops`). Corrective SPH reuses all of it and overrides the two rates.
+numba (:mod:`methods.sph.ops`). Corrective SPH reuses all of it and overrides the two rates.
 """
 from __future__ import annotations
 
