@@ -27,16 +27,26 @@ def atomic_write_text(path: Path, text: str) -> None:
     atomic_write_bytes(path, text.encode())
 
 
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write to a temporary file in the same folder, fsync, then rename over ``path``."""
+def write_all(fd: int, data: bytes, writer=os.write) -> None:
+    """Write every byte of ``data`` to ``fd`` through ``writer`` (``os.write``'s signature: the
+    case store passes its own write boundary, which tests replace to fill the disk)."""
+    view = memoryview(data)
+    while view:
+        view = view[writer(fd, view):]
+
+
+def atomic_write_bytes(path: Path, data: bytes, writer=os.write) -> None:
+    """Write to a temporary file in the same folder, fsync, then rename over ``path``; on any
+    failure (a full disk included) the temporary file is removed and ``path`` is untouched."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
+        try:
+            write_all(fd, data, writer)
+            os.fsync(fd)
+        finally:
+            os.close(fd)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
@@ -44,8 +54,13 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
         raise
 
 
+def json_bytes(obj) -> bytes:
+    """The suite's JSON text of ``obj`` (sorted keys, indented, numpy values converted)."""
+    return (json.dumps(obj, indent=2, sort_keys=True, default=_jsonable) + "\n").encode()
+
+
 def write_json(path: Path, obj) -> None:
-    atomic_write_text(path, json.dumps(obj, indent=2, sort_keys=True, default=_jsonable) + "\n")
+    atomic_write_bytes(path, json_bytes(obj))
 
 
 def write_csv(path: Path, rows: list[dict] | pd.DataFrame) -> pd.DataFrame:

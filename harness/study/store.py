@@ -20,7 +20,6 @@ import os
 import shutil
 import socket
 import sys
-import tempfile
 import threading
 import time
 import uuid
@@ -32,7 +31,7 @@ import numpy as np
 
 from problems.exceptions import UsageError
 
-from ..output.records import _jsonable
+from ..output.records import atomic_write_bytes, json_bytes, write_all
 
 #: the record format this code writes and reads; a record of another format is never read
 FORMAT = 1
@@ -77,29 +76,13 @@ def _os_write(fd: int, data) -> int:
 
 
 def atomic_write(path: Path, data: bytes) -> None:
-    """Write ``data`` to a temporary file beside ``path``, fsync, rename over ``path``; on any
-    failure (a full disk included) the temporary file is removed and ``path`` is untouched."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        try:
-            view = memoryview(data)
-            while view:
-                view = view[_os_write(fd, view):]
-            os.fsync(fd)
-        finally:
-            os.close(fd)
-        os.replace(tmp, path)
-    except BaseException:
-        with suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
+    """:func:`harness.output.records.atomic_write_bytes` through the store's write boundary."""
+    atomic_write_bytes(path, data, writer=_os_write)
 
 
 def record_bytes(record: dict) -> bytes:
-    """A record's file text (the same as :func:`harness.output.records.write_json` writes)."""
-    return (json.dumps(record, indent=2, sort_keys=True, default=_jsonable) + "\n").encode()
+    """A record's file text (what :func:`harness.output.records.write_json` writes)."""
+    return json_bytes(record)
 
 
 class CaseStore:
@@ -267,9 +250,7 @@ class Claims:
             raise
         try:
             try:
-                view = memoryview(body)
-                while view:
-                    view = view[_os_write(fd, view):]
+                write_all(fd, body, _os_write)
             finally:
                 os.close(fd)
         except OSError as exc:
