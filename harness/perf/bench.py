@@ -27,12 +27,17 @@ def run_bench(quick: bool = False, peers: bool = False) -> dict:
     out["fdtd_roofline_fraction"] = (out["fdtd_cell_updates_per_s"] * BYTES_PER_CELL_UPDATE
                                      / bw[out["threads"]])
     sph_rates(200 if quick else 500, r, peers, out)
-    out["plane_wave_published_case_s"] = published_plane_wave(1 if quick else 3)
+    pw = published_plane_wave(1 if quick else 3)
+    out["plane_wave_published"] = pw
+    out["plane_wave_published_case_s"] = pw["seconds"]
+    out["plane_wave_published_rate_ratio"] = pw["pair_visits_per_s"] / out["sph_pair_visits_per_s"]
     sizes = [1e4, 3e4, 1e5] if quick else [1e4, 3e4, 1e5, 3e5, 1e6]
     sc = scaling(sizes, 2 if quick else 3)
     out["scaling_exponent"] = {k: v["exponent"] for k, v in sc.items()}
     out["scaling"] = sc
     out["csph_cost"] = csph_cost(3e4 if quick else 2.5e5, 5 if quick else 20, r)
+    out["csph_consistent_over_sph"] = max(c["consistent_over_sph"]
+                                          for c in out["csph_cost"].values())
     out["memory"] = memory(3e4 if quick else 2.5e5)
     argv = ["run", "--problem", "gaussian", "--methods", "sph,fdtd"]
     out["start"] = start_times(argv + (["--dx", "0.4"] if quick else []))

@@ -17,9 +17,12 @@ import numpy as np
 from methods import get_method, resolve_discretisation
 from methods.sph import ops as sph_ops
 from methods.fdtd.ops import yee_steps
-from methods.layouts import regular_lattice
+from methods.layouts import perturb, regular_lattice
 from methods.sph.neighbours import build_csr, cell_order
 from problems import Domain, GaussianPulse
+
+from .bench_ops import ref_cell_scan, ref_gather, ref_stencil
+from .bench_ops import sph_rhs_roofline as sph_rhs_roofline_op
 
 
 def medians(runs: dict[str, Callable[[], object]], rounds: int) -> dict[str, float]:
@@ -69,10 +72,14 @@ class Particles:
     radius: float
 
 
-def particles(side: int = 500, h_ratio: float = 1.44, skin: float = 0.05) -> Particles:
-    """``side**2`` particles at dx = 1 (250k for the default), h = h_ratio."""
+def particles(side: int = 500, h_ratio: float = 1.44, skin: float = 0.05,
+              delta: float = 0.0, seed: int = 0) -> Particles:
+    """``side**2`` particles at dx = 1 (250k for the default), h = h_ratio; ``delta > 0``
+    perturbs every particle by up to ``delta`` dx (the solvers' perturbed layout)."""
     h = h_ratio
     x, y = regular_lattice(Domain(0, side - 1, 0, side - 1), 1.0)
+    if delta:
+        x, y = perturb(x, y, np.ones(x.size, bool), delta, 1.0, seed)
     o = cell_order(x, y, 2 * h)
     x, y = np.ascontiguousarray(x[o]), np.ascontiguousarray(y[o])
     radius = 2 * h + skin
@@ -80,24 +87,60 @@ def particles(side: int = 500, h_ratio: float = 1.44, skin: float = 0.05) -> Par
     return Particles(x, y, off, nb, h, radius)
 
 
-def sph_rhs(pt: Particles, kid: int = 0) -> Workload:
-    """One step's right-hand side of [S6]-[S9]: per-particle terms, momentum and continuity
-    sums over the CSR list. Work: directed pair-visits (each (i, j) entry feeds both sums)."""
-    n = pt.x.size
+def rhs_fields(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Small random acoustic fields (rho', u, v) for ``n`` particles, seeded."""
     rng = np.random.default_rng(1)
-    rho = rng.uniform(-1e-6, 1e-6, n)
-    u, v = rng.uniform(-1e-3, 1e-3, n), rng.uniform(-1e-3, 1e-3, n)
+    return (rng.uniform(-1e-6, 1e-6, n), rng.uniform(-1e-3, 1e-3, n),
+            rng.uniform(-1e-3, 1e-3, n))
+
+
+def sph_rhs(pt: Particles, kid: int = 0, fields: tuple | None = None) -> Workload:
+    """One step's right-hand side of [S6]-[S9]: per-particle terms, momentum and continuity
+    sums over the CSR list. Work: directed pair-visits (each (i, j) entry feeds both sums).
+    ``run.rates`` are the rates of the last call (drho, ax, ay); ``fields`` (rho', u, v)
+    default to :func:`rhs_fields`."""
+    n = pt.x.size
+    rho, u, v = rhs_fields(n) if fields is None else fields
     mass = np.ones(n)
     vol, pterm, ax, ay, d = (np.empty(n) for _ in range(5))
+    fpair = np.empty(pt.offsets[-1])
     every = np.arange(n)
 
     def rhs():
         sph_ops.particle_terms(rho, mass, 1.0, 340.0**2, vol, pterm)
-        sph_ops.acceleration(pt.x, pt.y, pterm, mass, pt.offsets, pt.nbrs, kid, pt.h, every, ax, ay)
-        sph_ops.continuity_rate(pt.x, pt.y, u, v, rho, vol, pt.offsets, pt.nbrs, kid, pt.h, 1.0,
+        sph_ops.acceleration(pt.x, pt.y, pterm, mass, pt.offsets, pt.nbrs, kid, pt.h, every,
+                             fpair, ax, ay)
+        sph_ops.continuity_rate(pt.x, pt.y, u, v, rho, vol, pt.offsets, pt.nbrs, fpair, 1.0,
                                 True, every, d)
     rhs()
+    rhs.rates = {"drho": d, "ax": ax, "ay": ay}
     return Workload("sph_rhs", rhs, float(pt.offsets[-1]), "pair-visits")
+
+
+def sph_rhs_roofline(pt: Particles, kid: int = 0) -> Workload:
+    """:func:`sph_rhs`'s arithmetic on the same CSR ranges without the neighbour gathers
+    (:func:`~harness.perf.bench_ops.sph_rhs_roofline`): the compute limit of this machine
+    for our per-pair work. The stencil is that of an interior particle of ``pt``."""
+    n = pt.x.size
+    rho, u, v = rhs_fields(n)
+    mass = np.ones(n)
+    vol, pterm = np.empty(n), np.empty(n)
+    sph_ops.particle_terms(rho, mass, 1.0, 340.0**2, vol, pterm)
+    widths = np.diff(pt.offsets)
+    i = int(np.argmax(widths))
+    nb = pt.nbrs[pt.offsets[i]:pt.offsets[i + 1]]
+    sx, sy = pt.x[nb] - pt.x[i], pt.y[nb] - pt.y[i]  # dx = 0 - sx = x_i - x_j
+    sp, sm, su, sv, svol = (np.ascontiguousarray(a[nb]) for a in (pterm, mass, u, v, vol))
+    zeros = np.zeros(n)
+    f = np.empty(pt.offsets[-1])
+    out = np.empty((3, n))
+
+    def run():
+        sph_ops.particle_terms(rho, mass, 1.0, 340.0**2, vol, pterm)
+        sph_rhs_roofline_op(pt.offsets, zeros, zeros, sx, sy, sp, sm, su, sv, svol, pterm, u, v,
+                            rho, 1.0, kid, pt.h, f, out)
+    run()
+    return Workload("sph_rhs_roofline", run, float(pt.offsets[-1]), "pair-visits")
 
 
 def neighbour_build(pt: Particles) -> Workload:
@@ -151,6 +194,73 @@ def small_run() -> Workload:
     run_case(g, "sph", disc, [t], keep_fields=False)
     return Workload("small_run", lambda: run_case(g, "sph", disc, [t], keep_fields=False), 1.0,
                     "runs")
+
+
+def reference_stencil(n: int, steps: int) -> Workload:
+    """The guard's reference for :func:`fdtd_grid`: a plain 5-point stencil on n x n."""
+    p = np.random.default_rng(6).random((n, n))
+    q = np.empty_like(p)
+    ref_stencil(p, q, 1)
+    return Workload("reference_stencil", lambda: ref_stencil(p, q, steps), float(n * n * steps),
+                    "cell-updates")
+
+
+def reference_gather(pt: Particles) -> Workload:
+    """The guard's reference for :func:`sph_rhs`: a plain gather loop over the same list."""
+    a, out = np.random.default_rng(7).random(pt.x.size), np.empty(pt.x.size)
+    run = lambda: ref_gather(pt.offsets, pt.nbrs, pt.x, pt.y, a, out)  # noqa: E731
+    run()
+    return Workload("reference_gather", run, float(pt.offsets[-1]), "pair-visits")
+
+
+def reference_cell_scan(pt: Particles) -> Workload:
+    """The guard's reference for :func:`neighbour_build`: a 3 x 3 cell scan of the same
+    particles, cells from a numpy counting sort."""
+    x, y = pt.x - pt.x.min(), pt.y - pt.y.min()
+    cell = pt.radius
+    ncx, ncy = int(x.max() / cell) + 1, int(y.max() / cell) + 1
+    cid = np.minimum((x / cell).astype(np.int64), ncx - 1) * ncy + np.minimum(
+        (y / cell).astype(np.int64), ncy - 1)
+    members = np.argsort(cid, kind="stable")
+    start = np.searchsorted(cid[members], np.arange(ncx * ncy + 1))
+    out = np.empty(x.size, np.int64)
+    run = lambda: ref_cell_scan(x, y, cell, ncx, ncy, start, members, pt.radius**2, out)  # noqa: E731
+    run()
+    return Workload("reference_cell_scan", run, float(x.size), "particles")
+
+
+def reference_numpy(n: int) -> Workload:
+    """The guard's reference for :func:`gaussian_exact`: numpy radii, a table lookup and a
+    quintic Horner evaluation on n points (the exact solution's kind of work: piecewise
+    polynomial interpolation in r; none of its code)."""
+    rng = np.random.default_rng(8)
+    x, y = rng.uniform(-20, 20, n), rng.uniform(-20, 20, n)
+    grid = np.linspace(0.0, 30.0, 3001)
+    coef = rng.random((6, grid.size))
+
+    def run():
+        r = np.hypot(x, y)
+        k = np.searchsorted(grid, r) - 1
+        t = r - grid[k]
+        v = coef[0, k]
+        for c in coef[1:]:
+            v = v * t + c[k]
+        return v
+    run()
+    return Workload("reference_numpy", run, float(n), "points")
+
+
+def reference_mixed() -> Workload:
+    """The guard's reference for :func:`small_run`, a whole case (numpy and scipy set-up and
+    errors, 50 parallel numba steps): the numpy :func:`calibration` and 50 gather loops over a
+    lattice of the case's size (81 x 81)."""
+    cal, gather = calibration(), reference_gather(particles(81))
+
+    def run():
+        cal.run()
+        for _ in range(50):
+            gather.run()
+    return Workload("reference_mixed", run, 1.0, "runs")
 
 
 def calibration(n: int = 1 << 20) -> Workload:

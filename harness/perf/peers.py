@@ -65,3 +65,43 @@ def pysph_linked_list(pt: Particles) -> tuple[Workload, Workload]:
         raise RuntimeError("PySPH found other neighbours than our CSR build")
     return (Workload("pysph_update", nnps.update, float(n), "particles"),
             Workload("pysph_all_lists", all_lists, float(n), "particles"))
+
+
+def pysph_rhs(pt: Particles, threads: int, rho: np.ndarray, u: np.ndarray, v: np.ndarray,
+              rho0: float, c2: float) -> tuple[Workload, dict[str, np.ndarray]]:
+    """One evaluation of [S6], [S8] by PySPH (its compiled group, OpenMP on ``threads``) on
+    the same particles, fields and cubic spline as our right-hand side (mass 1, density
+    ``rho0 + rho``). The timed call is ``AccelerationEval.compute``, which finds each
+    particle's neighbours from the cells of the last ``nnps.update()`` as it goes (PySPH's
+    way; our list is built beforehand and reused). Returns the workload (work: our directed
+    pair-visits, the same pairs) and its rates after one call, for the round-off check."""
+    os.environ["OMP_NUM_THREADS"] = str(threads)
+    from compyle.config import get_config
+    from pysph.base.kernels import CubicSpline
+    from pysph.base.nnps import LinkedListNNPS
+    from pysph.base.utils import get_particle_array
+    from pysph.sph.acceleration_eval import AccelerationEval
+    from pysph.sph.equation import Group
+    from pysph.sph.sph_compiler import SPHCompiler
+
+    from .pysph_equations import LinearContinuity, LinearMomentum, LinearPressure
+
+    get_config().use_openmp = True
+    n = pt.x.size
+    pa = get_particle_array(name="fluid", x=pt.x, y=pt.y, h=np.full(n, pt.h), m=np.ones(n),
+                            rho=rho0 + rho, u=u, v=v)
+    pa.add_property("arho")
+    eqs = [Group(equations=[LinearPressure("fluid", None, rho0=rho0, c2=c2)]),
+           Group(equations=[LinearContinuity("fluid", ["fluid"]),
+                            LinearMomentum("fluid", ["fluid"])])]
+    a_eval = AccelerationEval([pa], eqs, CubicSpline(dim=2))
+    SPHCompiler(a_eval, integrator=None).compile()
+    nnps = LinkedListNNPS(dim=2, particles=[pa], radius_scale=2.0)
+    a_eval.set_nnps(nnps)
+    nnps.update()
+
+    def run():
+        a_eval.compute(0.0, 1.0)
+    run()
+    rates = {"drho": pa.arho.copy(), "ax": pa.au.copy(), "ay": pa.av.copy()}
+    return Workload("pysph_rhs", run, float(pt.offsets[-1]), "pair-visits"), rates

@@ -65,15 +65,23 @@ def fdtd_rate(n: int, steps: int, rounds: int, peers: bool, out: dict) -> None:
 
 
 def sph_rates(side: int, rounds: int, peers: bool, out: dict) -> None:
-    pt = hp.particles(side)
-    rhs, nb, nbin = hp.sph_rhs(pt), hp.neighbour_build(pt), hp.neighbour_binning(pt)
-    runs = {"rhs": rhs.run, "build": nb.run, "binning": nbin.run}
+    """SPH right-hand side on ``side**2`` particles: regular and 10 % perturbed lattices, 1
+    thread, the gather-free roofline, the neighbour build; with ``peers`` PySPH's compiled
+    group on the same particles (its rates checked against ours) and its linked list."""
+    pt, pt10 = hp.particles(side), hp.particles(side, delta=0.1)
+    rhs, rhs10, roof = hp.sph_rhs(pt), hp.sph_rhs(pt10), hp.sph_rhs_roofline(pt)
+    nb, nbin = hp.neighbour_build(pt), hp.neighbour_binning(pt)
+    runs = {"rhs": rhs.run, "rhs10": rhs10.run, "roofline": roof.run, "build": nb.run,
+            "binning": nbin.run}
     if peers:
         try:
-            from .peers import pysph_linked_list
+            from .peers import pysph_linked_list, pysph_rhs
             upd, full = pysph_linked_list(pt)
-            runs.update(pysph_update=upd.run, pysph_all_lists=full.run)
-        except Exception as exc:  # noqa: BLE001
+            rho, u, v = hp.rhs_fields(pt.x.size)
+            prhs, rates = pysph_rhs(pt, numba.get_num_threads(), rho, u, v, 1.0, 340.0**2)
+            out["pysph_rhs_max_rel_diff"] = _pysph_agreement(pt, rates)
+            runs.update(pysph_update=upd.run, pysph_all_lists=full.run, pysph_rhs=prhs.run)
+        except Exception as exc:  # noqa: BLE001 - a peer that fails is reported, not fatal
             out["peers"]["pysph"] = f"not run: {type(exc).__name__}: {exc}"
     m = medians(runs, rounds)
     with threads(1):
@@ -81,6 +89,11 @@ def sph_rates(side: int, rounds: int, peers: bool, out: dict) -> None:
     out["sph_particles"] = int(pt.x.size)
     out["sph_mean_neighbours"] = float(pt.offsets[-1] / pt.x.size)
     out["sph_pair_visits_per_s"] = rhs.work / m["rhs"]
+    out["sph_pair_visits_per_s_perturbed"] = rhs10.work / m["rhs10"]
+    out["sph_perturbed_over_regular"] = out["sph_pair_visits_per_s_perturbed"] / out[
+        "sph_pair_visits_per_s"]
+    out["sph_roofline_pair_visits_per_s"] = roof.work / m["roofline"]
+    out["sph_rhs_roofline_fraction"] = m["roofline"] / m["rhs"]
     out["sph_pair_visits_per_s_1_thread"] = rhs.work / m1
     out["neighbour_build_s"] = m["build"]
     out["neighbour_binning_s"] = m["binning"]
@@ -90,11 +103,26 @@ def sph_rates(side: int, rounds: int, peers: bool, out: dict) -> None:
         out["neighbour_build_vs_pysph_ratio"] = m["pysph_all_lists"] / m["build"]
         out["pysph_update_s"] = m["pysph_update"]
         out["neighbour_binning_vs_pysph_update_ratio"] = m["pysph_update"] / m["binning"]
+        out["pysph_rhs_pair_visits_per_s"] = rhs.work / m["pysph_rhs"]
+        out["sph_rhs_vs_pysph_ratio"] = m["pysph_rhs"] / m["rhs"]
         out["peers"]["pysph"] = _version("pysph")
 
 
-def published_plane_wave(rounds: int) -> float:
-    """Stepping seconds of the published case (sph, dx 0.05, h 0.10, C 0.35, 45 ms)."""
+def _pysph_agreement(pt: hp.Particles, rates: dict[str, np.ndarray]) -> float:
+    """Largest relative difference of PySPH's rates from ours on the same input. PySPH keeps
+    the total density ``rho0 + rho'``, which rounds rho' (~1e-6) to ~1e-10 relative, so ours
+    are evaluated on that rounded rho' to compare the schemes to round-off."""
+    rho, u, v = hp.rhs_fields(pt.x.size)
+    rho_seen = (1.0 + rho) - 1.0
+    w = hp.sph_rhs(pt, fields=(rho_seen, u, v))
+    return max(float(np.max(np.abs(rates[k] - a)) / np.max(np.abs(a)))
+               for k, a in w.run.rates.items())
+
+
+def published_plane_wave(rounds: int) -> dict:
+    """The published case (sph, dx 0.05, h 0.10, C 0.35, 45 ms): stepping seconds, and
+    pair-visits/s over the movable particles' list entries (the pairs the rates sum over),
+    boundaries and the per-step Python included."""
     from methods import get_method, resolve_discretisation
     from problems import PlaneWave
 
@@ -106,7 +134,11 @@ def published_plane_wave(rounds: int) -> float:
         m = get_method("sph")(pw, disc)
         m.advance_to(0.045)
         ts.append(m.timings.wall["step"])
-    return statistics.median(ts)
+    t = statistics.median(ts)
+    off, act = m.nl.offsets, m._active
+    pairs = int(np.sum(off[act + 1] - off[act]))
+    return {"seconds": t, "steps": m.step, "movable": int(act.size),
+            "mean_neighbours": pairs / act.size, "pair_visits_per_s": pairs * m.step / t}
 
 
 def scaling(sizes: list[float], rounds: int) -> dict:

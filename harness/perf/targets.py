@@ -6,9 +6,18 @@ from ..output.tables import markdown
 TARGETS = {
     "fdtd_vs_devito_ratio": (">=", 1.5, "FDTD cell-updates/s over Devito's, same grid and steps"),
     "fdtd_roofline_fraction": (">=", 0.85, "FDTD cell-updates/s x 72 B over copy bandwidth"),
-    "sph_pair_visits_per_s": (">=", 3e8, "SPH RHS directed pair-visits/s, 250k particles, h/dx 1.44"),
+    "sph_rhs_vs_pysph_ratio": (">=", 3.0, "PySPH's compiled group for [S6], [S8] over our SPH "
+                               "RHS, time, same 250k particles (h/dx 1.44), same threads"),
+    "sph_rhs_roofline_fraction": (">=", 0.5, "SPH RHS pair-visits/s over the same arithmetic "
+                                  "without neighbour gathers (compute roofline)"),
+    "sph_perturbed_over_regular": (">=", 0.85, "SPH RHS pair-visits/s, 10 % perturbed over "
+                                   "regular lattice"),
+    "csph_consistent_over_sph": ("<=", 1.3, "csph (consistent) step over sph step, worse of "
+                                 "regular and 10 % perturbed, 250k points"),
     "neighbour_build_vs_pysph_ratio": (">=", 1.0, "PySPH LinkedListNNPS update + every "
                                        "particle's neighbours, time over our CSR build"),
+    "plane_wave_published_rate_ratio": (">=", 0.9, "published plane-wave case: pair-visits/s "
+                                        "over the 250k RHS's, boundaries and Python included"),
     "plane_wave_published_case_s": ("<=", 1.5, "published plane-wave case, stepping seconds"),
 }
 SCALING_RANGE = (0.9, 1.1)
@@ -43,7 +52,16 @@ def render(out: dict) -> str:
             ["FDTD cell-updates/s", f"{out['fdtd_cell_updates_per_s']:.3e} on "
              f"{out['fdtd_grid']['n']}^2, {out['fdtd_grid']['steps']} steps"],
             ["Devito cell-updates/s", _fmt(out.get("devito_cell_updates_per_s"))],
-            ["SPH RHS pair-visits/s, 1 thread", f"{out['sph_pair_visits_per_s_1_thread']:.3e}"],
+            ["SPH RHS pair-visits/s, regular / 10 % perturbed / 1 thread",
+             f"{out['sph_pair_visits_per_s']:.3e} / {out['sph_pair_visits_per_s_perturbed']:.3e}"
+             f" / {out['sph_pair_visits_per_s_1_thread']:.3e}"],
+            ["SPH RHS roofline pair-visits/s", f"{out['sph_roofline_pair_visits_per_s']:.3e}"],
+            ["PySPH RHS pair-visits/s (max relative rate difference)",
+             f"{_fmt(out.get('pysph_rhs_pair_visits_per_s'))} "
+             f"({_fmt(out.get('pysph_rhs_max_rel_diff'))})"],
+            ["published plane-wave case", "{seconds:.2f} s, {steps} steps, {movable} movable "
+             "particles, {mean_neighbours:.1f} neighbours, {pair_visits_per_s:.3e} "
+             "pair-visits/s".format(**out["plane_wave_published"])],
             ["SPH particles, mean neighbours", f"{out['sph_particles']}, {out['sph_mean_neighbours']:.2f}"],
             ["neighbour build, CSR lists (s)", f"{out['neighbour_build_s']:.4f}"],
             ["PySPH update + all neighbour lists (s)", _fmt(out.get("pysph_all_lists_s"))],

@@ -7,18 +7,7 @@ cache of the kernels that inline it: clear their ``__pycache__`` after a change 
 """
 from __future__ import annotations
 
-import math
-
 from numba import njit
-
-from .kernels import kernel_f
-
-
-@njit(cache=True, inline="always")
-def _pair(x, y, xi, yi, j, kid, h):
-    """``x_ij = x_i - x_j`` and ``F_ij`` (``grad_i W_ij = F_ij x_ij``): (dx, dy, F)."""
-    dx, dy = xi - x[j], yi - y[j]
-    return dx, dy, kernel_f(kid, math.sqrt(dx * dx + dy * dy), h)
 
 
 @njit(cache=True, inline="always")

@@ -98,6 +98,7 @@ class CSPH(SPH):
         return cls.lattice_gradient_symbol(kx, ky, disc) / m_xx
 
     def _on_rebuild(self) -> None:
+        super()._on_rebuild()
         if not hasattr(self, "L"):
             n = self.x.size
             self.L = np.zeros((n, 3))
@@ -123,22 +124,22 @@ class CSPH(SPH):
             csph_ops.acceleration_consistent(self.x, self.y, self.rho, self.pterm, self.vol,
                                              self.mass, nl.offsets, nl.nbrs, kid, d.h, med.rho0,
                                              c2, self.min_rel_det, self.interior, self.L,
-                                             self.use, self.g, self.ax, self.ay)
+                                             self.use, self.g, self.fpair, self.acc)
         elif self.opts.correction == "gradient":  # L_i only: matrices in the same pass
             csph_ops.acceleration_corrected(self.x, self.y, self.rho, self.vol, nl.offsets,
                                             nl.nbrs, kid, d.h, med.rho0, c2, self.min_rel_det,
-                                            self.L, self.use, self.ax, self.ay)
+                                            self.L, self.use, self.fpair, self.ax, self.ay)
         else:  # needs every neighbour's L_j first
             csph_ops.correction_matrices(self.x, self.y, self.vol, nl.offsets, nl.nbrs, kid,
-                                         d.h, self.min_rel_det, self.L, self.use)
+                                         d.h, self.min_rel_det, self.L, self.use, self.fpair)
             csph_ops.acceleration_adjoint(self.x, self.y, self.pterm, self.mass, nl.offsets,
-                                          nl.nbrs, kid, d.h, self.L, self._active, self.ax,
+                                          nl.nbrs, self.fpair, self.L, self._active, self.ax,
                                           self.ay)
 
     def _continuity(self) -> None:
-        d, med = self.disc, self.problem.medium
+        med = self.problem.medium
         args = (self.x, self.y, self.u, self.v, self.rho, self.vol, self.nl.offsets, self.nl.nbrs,
-                self.kernel.kid, d.h, med.rho0, self.opts.continuity == "rho", self.L)
+                self.fpair, med.rho0, self.opts.continuity == "rho", self.L)
         if self.opts.correction == "gradient":
             csph_ops.continuity_adjoint(*args, self._active, self.drho)
         else:  # g is zero (and unused) in the divergence form

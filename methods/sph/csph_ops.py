@@ -6,36 +6,41 @@ L[:, 2] = L_yy``. Two adjoint pairs (see :mod:`methods.sph.csph`): the corrected
 the corrected divergence [S15] (:func:`continuity_rate`) with its adjoint gradient
 (:func:`acceleration_adjoint`); and the consistent pair, both operators corrected
 (:func:`acceleration_consistent` with :func:`continuity_rate` and its density diffusion).
+The first pass of a step at new positions stores ``F_ij`` per list entry in ``fpair``; the passes
+after it at the same positions read it instead of evaluating the kernel again.
 """
 from __future__ import annotations
 
-from numba import njit, prange
+from numba import njit, prange, uint64
 
-from .correction import (_L_mul, _L_mul_add, _moment_add, _pair, _store_identity,
-                         _store_inverse, _sym_mul)
+from .correction import _L_mul, _L_mul_add, _moment_add, _store_identity, _store_inverse, _sym_mul
+from .kernels import fill_f
+from .ops import momentum_sum
 
 
 @njit(cache=True, parallel=True)
-def correction_matrices(x, y, vol, offsets, nbrs, kid, h, min_rel_det, L, use):
-    """[S13] ``M_i^{ab} = sum_j V_j d_a W_ij (x_j - x_i)^b`` and its guarded inverse."""
+def correction_matrices(x, y, vol, offsets, nbrs, kid, h, min_rel_det, L, use, fpair):
+    """[S13] ``M_i^{ab} = sum_j V_j d_a W_ij (x_j - x_i)^b`` and its guarded inverse; stores
+    ``fpair[k] = F_ij`` for the passes after it at the same positions."""
     for i in prange(x.size):
         mxx = 0.0
         mxy = 0.0
         myy = 0.0
         xi, yi = x[i], y[i]
-        for k in range(offsets[i], offsets[i + 1]):
-            j = nbrs[k]
-            dx, dy, fk = _pair(x, y, xi, yi, j, kid, h)
+        fill_f(x, y, xi, yi, nbrs, uint64(offsets[i]), uint64(offsets[i + 1]), kid, h, fpair)
+        for k in range(uint64(offsets[i]), uint64(offsets[i + 1])):
+            j = uint64(nbrs[k])
+            dx, dy, fk = xi - x[j], yi - y[j], fpair[k]
             mxx, mxy, myy = _moment_add(mxx, mxy, myy, vol[j] * fk, dx, dy)
         _store_inverse(i, mxx, mxy, myy, min_rel_det, L, use)
 
 
 @njit(cache=True, parallel=True)
 def acceleration_corrected(x, y, rho, vol, offsets, nbrs, kid, h, rho0, c2, min_rel_det, L, use,
-                           ax, ay):
+                           fpair, ax, ay):
     """[S13] and [S16] with the corrected gradient [S14] in one pass over the pairs:
     ``a_i = -(1/rho_i) L_i sum_j V_j (p'_j - p'_i) grad_i W_ij``, ``p' = c0^2 rho'``.
-    Stores L (used by the next continuity rate at the same positions)."""
+    Stores L and ``fpair[k] = F_ij`` (used by the next continuity rate at the same positions)."""
     for i in prange(x.size):
         mxx = 0.0
         mxy = 0.0
@@ -44,9 +49,10 @@ def acceleration_corrected(x, y, rho, vol, offsets, nbrs, kid, h, rho0, c2, min_
         sy = 0.0
         xi, yi = x[i], y[i]
         pi_ = c2 * rho[i]
-        for k in range(offsets[i], offsets[i + 1]):
-            j = nbrs[k]
-            dx, dy, fk = _pair(x, y, xi, yi, j, kid, h)
+        fill_f(x, y, xi, yi, nbrs, uint64(offsets[i]), uint64(offsets[i + 1]), kid, h, fpair)
+        for k in range(uint64(offsets[i]), uint64(offsets[i + 1])):
+            j = uint64(nbrs[k])
+            dx, dy, fk = xi - x[j], yi - y[j], fpair[k]
             f = vol[j] * fk
             mxx, mxy, myy = _moment_add(mxx, mxy, myy, f, dx, dy)
             c = (c2 * rho[j] - pi_) * f
@@ -61,14 +67,15 @@ def acceleration_corrected(x, y, rho, vol, offsets, nbrs, kid, h, rho0, c2, min_
 
 @njit(cache=True, parallel=True)
 def acceleration_consistent(x, y, rho, pterm, vol, mass, offsets, nbrs, kid, h, rho0, c2,
-                            min_rel_det, interior, L, use, g, ax, ay):
+                            min_rel_det, interior, L, use, g, fpair, acc):
     """[S13], the corrected gradient [S14] of rho' and the momentum rate [S16], one pass.
 
     Every particle gets ``g_i = L_i sum_j V_j (rho'_j - rho'_i) grad_i W_ij`` (the plain sum
     where ``M_i`` is near-singular), which the density diffusion of :func:`continuity_rate`
-    needs at neighbours too; ``g`` is one (n, 2) array because a parallel numba function of
-    20 or more arguments leaks memory on every call (numba 0.68). Where ``interior`` (full
-    kernel support) and ``M_i`` is invertible: ``use[i]``, ``a_i = -c0^2 g_i / rho_i``;
+    needs at neighbours too; ``g`` is one (n, 2) array and the acceleration one (2, n) array
+    ``acc`` because a parallel numba function of 20 or more arguments leaks memory on every
+    call (numba 0.68); ``fpair[k] = F_ij`` is stored for the continuity pass. Where
+    ``interior`` (full kernel support) and ``M_i`` is invertible: ``use[i]``, ``a_i = -c0^2 g_i / rho_i``;
     elsewhere ``L_i = I`` and the standard symmetric [S8], which with [S6] is an adjoint pair
     at truncated edges."""
     for i in prange(x.size):
@@ -77,36 +84,34 @@ def acceleration_consistent(x, y, rho, pterm, vol, mass, offsets, nbrs, kid, h, 
         myy = 0.0
         sx = 0.0
         sy = 0.0
-        tx = 0.0
-        ty = 0.0
-        xi, yi, ri, pi_ = x[i], y[i], rho[i], pterm[i]
-        for k in range(offsets[i], offsets[i + 1]):
-            j = nbrs[k]
-            dx, dy, fk = _pair(x, y, xi, yi, j, kid, h)
+        xi, yi, ri = x[i], y[i], rho[i]
+        k0, k1 = uint64(offsets[i]), uint64(offsets[i + 1])
+        fill_f(x, y, xi, yi, nbrs, k0, k1, kid, h, fpair)
+        for k in range(k0, k1):
+            j = uint64(nbrs[k])
+            dx, dy, fk = xi - x[j], yi - y[j], fpair[k]
             f = vol[j] * fk
             mxx, mxy, myy = _moment_add(mxx, mxy, myy, f, dx, dy)
             c = (rho[j] - ri) * f
             sx += c * dx
             sy += c * dy
-            d = mass[j] * (pi_ + pterm[j]) * fk
-            tx += d * dx
-            ty += d * dy
         lxx, lxy, lyy = _store_inverse(i, mxx, mxy, myy, min_rel_det, L, use)
         g_x, g_y = _sym_mul(lxx, lxy, lyy, sx, sy)
         g[i, 0] = g_x
         g[i, 1] = g_y
         if interior[i] and use[i]:
             s = -c2 / (rho0 + ri)
-            ax[i] = s * g_x
-            ay[i] = s * g_y
-        else:
+            acc[0, i] = s * g_x
+            acc[1, i] = s * g_y
+        else:  # the standard sum only where it is used: truncated edges, singular M_i
             _store_identity(i, L, use)
-            ax[i] = -tx
-            ay[i] = -ty
+            tx, ty = momentum_sum(x, y, xi, yi, pterm[i], pterm, mass, nbrs, k0, k1, fpair)
+            acc[0, i] = -tx
+            acc[1, i] = -ty
 
 
 @njit(cache=True, parallel=True)
-def acceleration_adjoint(x, y, pterm, mass, offsets, nbrs, kid, h, L, active, ax, ay):
+def acceleration_adjoint(x, y, pterm, mass, offsets, nbrs, fpair, L, active, ax, ay):
     """Momentum rate adjoint to the corrected continuity [S15]-[S16]:
     ``a_i = -sum_j m_j (p'_i/rho_i^2 L_i + p'_j/rho_j^2 L_j) grad_i W_ij`` (pterm = p'/rho^2).
 
@@ -121,9 +126,9 @@ def acceleration_adjoint(x, y, pterm, mass, offsets, nbrs, kid, h, L, active, ax
         s2x = 0.0
         s2y = 0.0
         xi, yi = x[i], y[i]
-        for k in range(offsets[i], offsets[i + 1]):
-            j = nbrs[k]
-            dx, dy, fk = _pair(x, y, xi, yi, j, kid, h)
+        for k in range(uint64(offsets[i]), uint64(offsets[i + 1])):
+            j = uint64(nbrs[k])
+            dx, dy, fk = xi - x[j], yi - y[j], fpair[k]
             f = mass[j] * fk
             s1x += f * dx
             s1y += f * dy
@@ -138,7 +143,7 @@ def acceleration_adjoint(x, y, pterm, mass, offsets, nbrs, kid, h, L, active, ax
 
 
 @njit(cache=True, parallel=True)
-def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho, L, g, nu,
+def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, fpair, rho0, form_rho, L, g, nu,
                     active, out):
     """[S16] ``d rho'_i/dt = -rho_i|rho0 div u_i + D_i`` with the corrected divergence [S15]
     ``div u_i = tr(L_i sum_j V_j (u_j - u_i) (x) grad_i W_ij)``; with ``L_i = I`` this is the
@@ -155,9 +160,9 @@ def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho,
         byy = 0.0
         sd = 0.0
         xi, yi, ui, vi, ri, gxi, gyi = x[i], y[i], u[i], v[i], rho[i], g[i, 0], g[i, 1]
-        for k in range(offsets[i], offsets[i + 1]):
-            j = nbrs[k]
-            dx, dy, fk = _pair(x, y, xi, yi, j, kid, h)
+        for k in range(uint64(offsets[i]), uint64(offsets[i + 1])):
+            j = uint64(nbrs[k])
+            dx, dy, fk = xi - x[j], yi - y[j], fpair[k]
             c = vol[j] * fk
             du, dv = u[j] - ui, v[j] - vi
             bxx += c * du * dx
@@ -170,7 +175,7 @@ def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho,
 
 
 @njit(cache=True, parallel=True)
-def continuity_adjoint(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho, L, active,
+def continuity_adjoint(x, y, u, v, rho, vol, offsets, nbrs, fpair, rho0, form_rho, L, active,
                        out):
     """Continuity rate adjoint to the corrected gradient [S14]:
     ``d rho'_i/dt = -rho_i|rho0 sum_j V_j (L_i u_i + L_j u_j) . grad_i W_ij``.
@@ -182,9 +187,9 @@ def continuity_adjoint(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_r
         s = 0.0
         xi, yi = x[i], y[i]
         wxi, wyi = _L_mul(L, i, u[i], v[i])
-        for k in range(offsets[i], offsets[i + 1]):
-            j = nbrs[k]
-            dx, dy, fk = _pair(x, y, xi, yi, j, kid, h)
+        for k in range(uint64(offsets[i]), uint64(offsets[i + 1])):
+            j = uint64(nbrs[k])
+            dx, dy, fk = xi - x[j], yi - y[j], fpair[k]
             f = vol[j] * fk
             wx, wy = _L_mul_add(wxi, wyi, L, j, u[j], v[j])
             s += f * (wx * dx + wy * dy)

@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from numba import njit, prange, uint64
 
 CUBIC, WENDLAND_C2 = 0, 1
 
@@ -67,20 +67,45 @@ def kernel_w(kid: int, r: float, h: float) -> float:
 
 @njit(cache=True, inline="always")
 def kernel_f(kid: int, r: float, h: float) -> float:
-    """``F = (dW/dr) / r``, so that ``grad_i W_ij = F x_ij``; finite at r = 0 for both kernels."""
+    """``F = (dW/dr) / r``, so that ``grad_i W_ij = F x_ij``; finite at r = 0 for both kernels.
+
+    Branch-free: both pieces are evaluated and blended by 0/1 weights, which gives bitwise the
+    piecewise values (``1 * a + 0 * b == a`` for finite b; the outer piece divides by
+    ``max(q, 1)`` so that it stays finite where it is not used). On perturbed layouts the
+    piece a pair falls in is random, and a branch would be mispredicted about one pair in
+    three."""
     q = r / h
+    inner = 1.0 if q < 1.0 else 0.0
+    within = 1.0 if q < 2.0 else 0.0
     if kid == CUBIC:
         a = 10.0 / (7.0 * math.pi * h * h * h * h)
-        if q < 1.0:
-            return a * (-3.0 + 2.25 * q)
-        if q < 2.0:
-            t = 2.0 - q
-            return -0.75 * a * t * t / q
-        return 0.0
-    if q < 2.0:
-        t = 1.0 - 0.5 * q
-        return -5.0 * 7.0 / (4.0 * math.pi * h * h * h * h) * t * t * t
-    return 0.0
+        t = 2.0 - q
+        return within * (inner * (a * (-3.0 + 2.25 * q))
+                         + (1.0 - inner) * (-0.75 * a * t * t / max(q, 1.0)))
+    t = 1.0 - 0.5 * q
+    return within * (-5.0 * 7.0 / (4.0 * math.pi * h * h * h * h) * t * t * t)
+
+
+@njit(cache=True, inline="always")
+def fill_f(x, y, xi, yi, nbrs, k0, k1, kid, h, f):
+    """``f[k] = F(|x_i - x_j|)`` for one particle's neighbour entries ``k0 <= k < k1``.
+
+    Two loops: the gathers first (squared distances into ``f``), then the square root and the
+    kernel on contiguous data, which the compiler vectorises (the divider, not memory, bounds
+    the fused loop). The values are bitwise those of :func:`kernel_f` on each pair."""
+    for k in range(k0, k1):
+        j = uint64(nbrs[k])
+        dx, dy = xi - x[j], yi - y[j]
+        f[k] = dx * dx + dy * dy
+    for k in range(k0, k1):
+        f[k] = kernel_f(kid, math.sqrt(f[k]), h)
+
+
+@njit(cache=True, parallel=True)
+def pair_kernels(x, y, offsets, nbrs, kid, h, f):
+    """``f[k] = F_ij`` for every entry of a CSR list (what the momentum passes store)."""
+    for i in prange(x.size):
+        fill_f(x, y, x[i], y[i], nbrs, uint64(offsets[i]), uint64(offsets[i + 1]), kid, h, f)
 
 
 @njit(cache=True)

@@ -5,11 +5,9 @@ loop has no write conflicts (each pair is evaluated once from each side).
 """
 from __future__ import annotations
 
-import math
+from numba import njit, prange, uint64
 
-from numba import njit, prange
-
-from .kernels import kernel_f
+from .kernels import fill_f
 
 
 @njit(cache=True, parallel=True)
@@ -22,36 +20,49 @@ def particle_terms(rho, mass, rho0, c2, vol, pterm):
 
 
 @njit(cache=True, parallel=True)
-def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, kid, h, rho0, form_rho, active, out):
+def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, f, rho0, form_rho, active, out):
     """[S6] (form_rho) or [S7]: ``d rho'_i/dt = rho_i|rho0 * sum_j V_j u_ij . grad_i W_ij``,
-    for the particles i listed in ``active`` (others' rates are overwritten by boundaries)."""
+    for the particles i listed in ``active`` (others' rates are overwritten by boundaries).
+
+    ``f`` holds ``F_ij`` per list entry, stored by the last :func:`acceleration` at these same
+    positions (in the leap-frog [S10] the momentum pass of step n and the continuity pass of
+    step n+1 see the same x^{n+1}), so the kernel is evaluated once per pair and step."""
     for a in prange(active.size):
         i = active[a]
         s = 0.0
         xi, yi, ui, vi = x[i], y[i], u[i], v[i]
-        for k in range(offsets[i], offsets[i + 1]):
-            j = nbrs[k]
+        for k in range(uint64(offsets[i]), uint64(offsets[i + 1])):
+            j = uint64(nbrs[k])  # unsigned: no negative-index wraparound in the gathers
             dx, dy = xi - x[j], yi - y[j]
-            f = kernel_f(kid, math.sqrt(dx * dx + dy * dy), h)
-            s += vol[j] * f * ((ui - u[j]) * dx + (vi - v[j]) * dy)
+            s += vol[j] * f[k] * ((ui - u[j]) * dx + (vi - v[j]) * dy)
         out[i] = (rho0 + rho[i]) * s if form_rho else rho0 * s
 
 
+@njit(cache=True, inline="always")
+def momentum_sum(x, y, xi, yi, pi_, pterm, mass, nbrs, k0, k1, f):
+    """``sum_j m_j (p'_i/rho_i^2 + p'_j/rho_j^2) F_ij x_ij`` over the entries k0..k1 of one
+    particle, ``f[k] = F_ij`` already stored: (sx, sy), [S8] being ``a_i = -(sx, sy)``."""
+    sx = 0.0
+    sy = 0.0
+    for k in range(k0, k1):
+        j = uint64(nbrs[k])
+        dx, dy = xi - x[j], yi - y[j]
+        c = mass[j] * (pi_ + pterm[j]) * f[k]
+        sx += c * dx
+        sy += c * dy
+    return sx, sy
+
+
 @njit(cache=True, parallel=True)
-def acceleration(x, y, pterm, mass, offsets, nbrs, kid, h, active, ax, ay):
+def acceleration(x, y, pterm, mass, offsets, nbrs, kid, h, active, f, ax, ay):
     """[S8]: ``a_i = -sum_j m_j (p'_i/rho_i^2 + p'_j/rho_j^2) grad_i W_ij`` (pterm = p'/rho^2),
-    for the particles i listed in ``active``."""
+    for the particles i listed in ``active``; stores ``f[k] = F_ij`` for :func:`continuity_rate`."""
     for a in prange(active.size):
         i = active[a]
-        sx = 0.0
-        sy = 0.0
-        xi, yi, pi_ = x[i], y[i], pterm[i]
-        for k in range(offsets[i], offsets[i + 1]):
-            j = nbrs[k]
-            dx, dy = xi - x[j], yi - y[j]
-            c = mass[j] * (pi_ + pterm[j]) * kernel_f(kid, math.sqrt(dx * dx + dy * dy), h)
-            sx += c * dx
-            sy += c * dy
+        k0, k1 = uint64(offsets[i]), uint64(offsets[i + 1])
+        xi, yi = x[i], y[i]
+        fill_f(x, y, xi, yi, nbrs, k0, k1, kid, h, f)
+        sx, sy = momentum_sum(x, y, xi, yi, pterm[i], pterm, mass, nbrs, k0, k1, f)
         ax[i] = -sx
         ay[i] = -sy
 

@@ -156,7 +156,8 @@ class SPH(Method):
         self.u, self.v = np.ascontiguousarray(e0.u), np.ascontiguousarray(e0.v)
         self.drho = np.zeros(n)
         self.vol, self.pterm = np.zeros(n), np.zeros(n)
-        self.ax, self.ay = np.zeros(n), np.zeros(n)
+        self.acc = np.zeros((2, n))  # one array: csph's pass is near numba's argument limit
+        self.ax, self.ay = self.acc
         with timed(self.timings, "neighbour"):
             self.nl = NeighbourList(x, y, self.kernel.support * d.h, self.skin_factor * d.dx)
         self._on_rebuild()
@@ -169,22 +170,26 @@ class SPH(Method):
                      "n_copied": int(self._dst.size)}
 
     def _on_rebuild(self) -> None:
-        """Hook for quantities that live with the neighbour list (csph's matrices)."""
+        """Quantities that live with the neighbour list: ``F_ij`` per entry (8 B a pair,
+        written by each momentum pass, read by the next continuity pass); csph adds its
+        matrices."""
+        self.fpair = np.zeros(int(self.nl.offsets[-1]))
 
     # -- the two rates: the physics a subclass may replace ---------------------------------
     def _continuity(self) -> None:
-        """drho = D(u, x) [S6]/[S7]; uses vol from the last :meth:`_acceleration` (same rho')."""
-        d, med = self.disc, self.problem.medium
+        """drho = D(u, x) [S6]/[S7]; uses vol and F_ij from the last :meth:`_acceleration`
+        (same rho', same positions)."""
+        med = self.problem.medium
         sph_ops.continuity_rate(self.x, self.y, self.u, self.v, self.rho, self.vol,
-                                self.nl.offsets, self.nl.nbrs, self.kernel.kid, d.h, med.rho0,
+                                self.nl.offsets, self.nl.nbrs, self.fpair, med.rho0,
                                 self.opts.continuity == "rho", self._active, self.drho)
 
     def _acceleration(self) -> None:
-        """(ax, ay) = a(rho', x) [S8]; refreshes the per-particle terms for rho'."""
+        """(ax, ay) = a(rho', x) [S8]; refreshes the per-particle terms for rho' and F_ij."""
         d, med = self.disc, self.problem.medium
         sph_ops.particle_terms(self.rho, self.mass, med.rho0, med.c0**2, self.vol, self.pterm)
         sph_ops.acceleration(self.x, self.y, self.pterm, self.mass, self.nl.offsets, self.nl.nbrs,
-                             self.kernel.kid, d.h, self._active, self.ax, self.ay)
+                             self.kernel.kid, d.h, self._active, self.fpair, self.ax, self.ay)
 
     # -- boundaries -----------------------------------------------------------------------
     def _impose_density(self, t: float) -> None:

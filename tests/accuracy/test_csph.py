@@ -28,7 +28,8 @@ def linear_operators(delta, seed=0, kernel="cubic", h_ratio=1.44):
     vol, pterm = np.empty(n), np.empty(n)
     sph_ops.particle_terms(rho, mass, rho0, c2, vol, pterm)
     L, use = np.empty((n, 3)), np.empty(n, bool)
-    csph_ops.correction_matrices(x, y, vol, off, nb, kid, h, 1e-3, L, use)
+    fpair = np.empty(off[-1])  # F_ij per entry: the first pass stores it, later ones read it
+    csph_ops.correction_matrices(x, y, vol, off, nb, kid, h, 1e-3, L, use, fpair)
     g = np.array([0.7, -0.4])
     lin = 3.0 + g[0] * x + g[1] * y  # p' = c2 rho'(lin): we need rho' = lin / c2 ...
     # ... but the densities are fixed above; the operators take p' = c2 rho' from rho, so
@@ -37,7 +38,7 @@ def linear_operators(delta, seed=0, kernel="cubic", h_ratio=1.44):
     ax, ay = np.empty(n), np.empty(n)
     L2, use2 = np.empty((n, 3)), np.empty(n, bool)
     csph_ops.acceleration_corrected(x, y, rho_p, vol, off, nb, kid, h, rho0, c2, 1e-3, L2, use2,
-                                    ax, ay)
+                                    fpair, ax, ay)
     assert np.array_equal(L, L2) and np.array_equal(use, use2)  # fused pass, same matrices
     grad = -(rho0 + rho_p)[:, None] * np.column_stack([ax, ay])
     G = np.array([[0.3, 0.5], [-0.2, 0.9]])
@@ -45,29 +46,30 @@ def linear_operators(delta, seed=0, kernel="cubic", h_ratio=1.44):
     v = -2.0 + G[1, 0] * x + G[1, 1] * y
     d = np.empty(n)
     every = np.arange(n)
-    csph_ops.continuity_rate(x, y, u, v, rho, vol, off, nb, kid, h, rho0, True, L,
+    csph_ops.continuity_rate(x, y, u, v, rho, vol, off, nb, fpair, rho0, True, L,
                              np.zeros((n, 2)), 0.0, every, d)
     div = -d / (rho0 + rho)
     # the consistent form's fused pass (interior everywhere: corrected at edges too) and its
     # continuity rate with the density diffusion on, fed the linear density's gradients
     L3, use3, g_rho = np.empty((n, 3)), np.empty(n, bool), np.empty((n, 2))
-    ax3, ay3 = np.empty(n), np.empty(n)
+    acc3 = np.empty((2, n))
+    ax3, ay3 = acc3
     pterm3 = np.empty(n)
     sph_ops.particle_terms(rho_p, mass, rho0, c2, np.empty(n), pterm3)
     csph_ops.acceleration_consistent(x, y, rho_p, pterm3, vol, mass, off, nb, kid, h, rho0, c2,
-                                     1e-3, np.ones(n, bool), L3, use3, g_rho, ax3, ay3)
+                                     1e-3, np.ones(n, bool), L3, use3, g_rho, fpair, acc3)
     assert np.array_equal(L3, L2) and np.array_equal(use3, use2)
     grad3 = -(rho0 + rho_p)[:, None] * np.column_stack([ax3, ay3])
     d3 = np.empty(n)
     # diffusion of rho' = rho_p with its own (exact) corrected gradients: D = 0 identically
-    csph_ops.continuity_rate(x, y, u, v, rho_p, vol, off, nb, kid, h, rho0, False, L, g_rho,
+    csph_ops.continuity_rate(x, y, u, v, rho_p, vol, off, nb, fpair, rho0, False, L, g_rho,
                              0.5, every, d3)
     div3 = -d3 / rho0
     # standard SPH on the same particles (sum-form gradient, difference-form divergence)
     sph_ops.particle_terms(rho_p, mass, rho0, c2, np.empty(n), pterm)
-    sph_ops.acceleration(x, y, pterm, mass, off, nb, kid, h, every, ax, ay)
+    sph_ops.acceleration(x, y, pterm, mass, off, nb, kid, h, every, fpair, ax, ay)
     grad_sph = -(rho0 + rho_p)[:, None] * np.column_stack([ax, ay])
-    sph_ops.continuity_rate(x, y, u, v, rho, vol, off, nb, kid, h, rho0, True, every, d)
+    sph_ops.continuity_rate(x, y, u, v, rho, vol, off, nb, fpair, rho0, True, every, d)
     div_sph = -d / (rho0 + rho)
     edge = (np.minimum.reduce([x, 2 - x, y, 2 - y]) < 2 * h)
     return dict(grad=grad, div=div, g=g, trG=np.trace(G), use=use, edge=edge,
@@ -197,6 +199,6 @@ def test_near_singular_matrices_fall_back_to_standard_operators():
     n = x.size
     L, use = np.empty((n, 3)), np.empty(n, bool)
     csph_ops.correction_matrices(x, y, np.full(n, dx * dx), off, nb, KERNELS["cubic"].kid, h,
-                                 1e-3, L, use)
+                                 1e-3, L, use, np.empty(off[-1]))
     assert not use[:20].any() and np.array_equal(L[:20], np.tile([1.0, 0.0, 1.0], (20, 1)))
     assert use[20:].all()

@@ -57,13 +57,14 @@ def operators_on_linear_fields(kernel, h_ratio, delta=0.0, seed=0):
     rho = eps * (g[0] * x + g[1] * y)  # p' = c0^2 rho'
     ax, ay, vol, pterm = (np.empty_like(x) for _ in range(4))
     particle_terms(rho, mass, rho0, c0**2, vol, pterm)
-    acceleration(x, y, pterm, mass, off, nb, kid, h, np.arange(x.size), ax, ay)
+    fpair = np.empty(off[-1])  # F_ij per entry: stored by the momentum pass, read below
+    acceleration(x, y, pterm, mass, off, nb, kid, h, np.arange(x.size), fpair, ax, ay)
     grad = -rho0 * np.column_stack([ax, ay])[interior] / eps  # = M g on the lattice
     G = np.array([[0.3, 0.5], [-0.2, 0.7]]) * eps
     u, v = G[0, 0] * x + G[0, 1] * y, G[1, 0] * x + G[1, 1] * y
     d = np.empty_like(x)
     particle_terms(np.zeros_like(x), mass, rho0, c0**2, vol, pterm)
-    continuity_rate(x, y, u, v, np.zeros_like(x), vol, off, nb, kid, h, rho0, True,
+    continuity_rate(x, y, u, v, np.zeros_like(x), vol, off, nb, fpair, rho0, True,
                     np.arange(x.size), d)
     div = -d[interior] / (rho0 * eps)  # exact: trace(G)/eps = 1.0
     grad_err = np.max(np.linalg.norm(grad - g, axis=1)) / np.linalg.norm(g)

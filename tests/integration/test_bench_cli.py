@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from harness.perf import bench
+from harness.perf.targets import TARGETS
 from harness.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -44,9 +45,14 @@ def test_targets_and_render_from_a_result_dict():
            "copy_bandwidth_bytes_per_s": {"1": 2e10, "2": 3e10},
            "fdtd_grid": {"n": 10, "steps": 1}, "fdtd_cell_updates_per_s": 4e8,
            "fdtd_roofline_fraction": 0.96, "sph_pair_visits_per_s": 2e8,
+           "sph_pair_visits_per_s_perturbed": 1.6e8, "sph_perturbed_over_regular": 0.8,
+           "sph_roofline_pair_visits_per_s": 3e8, "sph_rhs_roofline_fraction": 2 / 3,
            "sph_pair_visits_per_s_1_thread": 1e8, "sph_particles": 100,
            "sph_mean_neighbours": 24.0, "neighbour_build_s": 0.1, "neighbour_binning_s": 0.01,
-           "plane_wave_published_case_s": 1.2,
+           "plane_wave_published_case_s": 1.2, "plane_wave_published_rate_ratio": 0.95,
+           "plane_wave_published": {"seconds": 1.2, "steps": 874, "movable": 7770,
+                                    "mean_neighbours": 47.9, "pair_visits_per_s": 1.9e8},
+           "csph_consistent_over_sph": 1.31,
            "scaling_exponent": {"sph": 1.0, "fdtd": 0.7},
            "scaling": {"sph": {"exponent": 1.0, "points": [{"n_points": 1, "seconds_per_step": 1}]},
                        "fdtd": {"exponent": 0.7, "points": [{"n_points": 1, "seconds_per_step": 1}]}},
@@ -55,7 +61,10 @@ def test_targets_and_render_from_a_result_dict():
                                    "package_location": "site-packages"}}
     met = {t["key"]: t["met"] for t in bench.check_targets(out)}
     assert met == {"fdtd_vs_devito_ratio": None, "fdtd_roofline_fraction": True,
-                   "sph_pair_visits_per_s": False, "neighbour_build_vs_pysph_ratio": None,
+                   "sph_rhs_vs_pysph_ratio": None, "sph_rhs_roofline_fraction": True,
+                   "sph_perturbed_over_regular": False, "csph_consistent_over_sph": False,
+                   "neighbour_build_vs_pysph_ratio": None,
+                   "plane_wave_published_rate_ratio": True,
                    "plane_wave_published_case_s": True, "scaling_exponent.sph": True,
                    "scaling_exponent.fdtd": False}
     out["targets"] = bench.check_targets(out)
@@ -86,6 +95,18 @@ def test_bench_render_of_the_committed_result(capsys):
     assert data["fdtd_roofline_fraction"] == approx(data["fdtd_cell_updates_per_s"] * 72 / bw)
     assert data["neighbour_build_vs_pysph_ratio"] == approx(data["pysph_all_lists_s"]
                                                             / data["neighbour_build_s"])
+    rate = data["sph_pair_visits_per_s"]
+    assert data["sph_rhs_vs_pysph_ratio"] == approx(rate / data["pysph_rhs_pair_visits_per_s"])
+    assert data["sph_rhs_roofline_fraction"] == approx(
+        rate / data["sph_roofline_pair_visits_per_s"])
+    assert data["sph_perturbed_over_regular"] == approx(
+        data["sph_pair_visits_per_s_perturbed"] / rate)
+    pw = data["plane_wave_published"]
+    assert data["plane_wave_published_case_s"] == pw["seconds"]
+    assert data["plane_wave_published_rate_ratio"] == approx(pw["pair_visits_per_s"] / rate)
+    assert data["csph_consistent_over_sph"] == max(c["consistent_over_sph"]
+                                                   for c in data["csph_cost"].values())
+    assert data["pysph_rhs_max_rel_diff"] < 1e-13  # same scheme, to round-off
     # 500^2 particles at dx = 1, radius 2 * 1.44 + 0.05: neighbour pairs counted on the lattice
     side, radius = 500, 2 * 1.44 + 0.05
     s = np.arange(-3, 4)
@@ -111,7 +132,7 @@ def test_bench_render_of_the_committed_result(capsys):
         else:
             op, thr = t["target"].split()
             assert t["met"] == (v >= float(thr) if op == ">=" else v <= float(thr)), key
-    assert len(data["targets"]) == 5 + 3 and {t["key"] for t in data["targets"]} >= {
+    assert len(data["targets"]) == len(TARGETS) + 3 and {t["key"] for t in data["targets"]} >= {
         f"scaling_exponent.{m}" for m in ("sph", "csph", "fdtd")}
     assert main(["bench", "--render", str(path)]) == 0
     printed = capsys.readouterr().out

@@ -99,6 +99,28 @@ def test_sph_rhs(benchmark, particles_250k):
     assert np.max(np.abs(ax)) > 0 and np.max(np.abs(drho)) > 0
 
 
+def test_sph_rhs_roofline(benchmark, particles_250k):
+    """The roofline does the right-hand side's arithmetic: at the particle whose neighbourhood
+    is its stencil, its three rates are bitwise those of the real kernels (the same operations
+    on the same numbers, only read without gathers); and the perturbed layout's rates equal
+    the numpy evaluation there too."""
+    pt = particles_250k
+    w, r = hp.sph_rhs(pt), hp.sph_rhs_roofline(pt)
+    _bench(benchmark, r)
+    out, i = _state(r)["out"], int(np.argmax(np.diff(pt.offsets)))
+    got = w.run.rates
+    assert (out[0, i], out[1, i], out[2, i]) == (got["ax"][i], got["ay"][i], got["drho"][i])
+    assert np.max(np.abs(got["ax"])) > 0
+    pt10 = hp.particles(60, delta=0.1)
+    w10 = hp.sph_rhs(pt10)
+    s = _state(w10)
+    idx = ref.sample(pt10.x, pt10.y, pt10.h)
+    exp = ref.sph_rates(pt10.x, pt10.y, s["rho"], s["u"], s["v"], np.ones(pt10.x.size), pt10.h,
+                        1.0, 340.0**2, idx)
+    for got, e in zip((s["d"], s["ax"], s["ay"]), exp):
+        np.testing.assert_allclose(got[idx], e, rtol=0, atol=1e-10 * np.max(np.abs(e)))
+
+
 def test_neighbour_build(benchmark, particles_250k):
     """The CSR list [S11] holds exactly the pairs closer than the radius that a cKDTree finds
     (no pair missing, none extra, each in both directions, no self pair)."""

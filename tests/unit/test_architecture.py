@@ -16,6 +16,7 @@ PACKAGES = ("methods", "problems", "harness")
 #: rank of each layer; an import must not go to a higher rank
 LAYERS = {"problems": 0, "methods": 1, "harness.output": 2, "harness.analysis": 2,
           "harness.study": 2, "harness.studies": 3, "harness.perf": 3, "harness.cli": 4,
+          "harness.dev": 4,  # developer entry points (measurements), like the CLI
           "harness": 2}
 
 
