@@ -103,12 +103,13 @@ class SPH(Method):
 
     @classmethod
     def bytes_per_point(cls, disc: Discretisation) -> float:
-        """float64 arrays per particle plus the int32 neighbour list (support + skin, in dx)."""
+        """float64 arrays per particle plus, per neighbour-list entry (support + skin, in dx),
+        its int32 index and its stored float64 ``F_ij``."""
         kernel = get_kernel(cls.Options.from_mapping(dict(disc.options)).kernel)
         radius = kernel.support * (disc.h / disc.dx) + cls.skin_factor
         if not radius < 1e100:  # absurd h: no finite answer, and refused as too big
             return math.inf
-        return 8.0 * cls.arrays_per_point + 4.0 * math.pi * (radius + 0.5) ** 2
+        return 8.0 * cls.arrays_per_point + 12.0 * math.pi * (radius + 0.5) ** 2
 
     @classmethod
     def lattice_gradient_symbol(cls, kx, ky, disc: Discretisation) -> np.ndarray:
