@@ -184,14 +184,8 @@ COMMITTED = sorted(p.parent.name for p in (ROOT / "results").glob("*/meta.json")
                    if "study" in json.loads(p.read_text()))
 
 
-#: the committed convergence study predates csph's consistent form: its 12 csph cases were run
-#: with correction "gradient" (table9, snapshots and cputime were refreshed, convergence was
-#: not). Strict: once refreshed (`harness study convergence --resume --only csph`) the
-#: marker must go.
-STALE = pytest.mark.xfail(strict=True, reason="results/convergence: csph cases computed with "
-                          "correction 'gradient', the study now runs 'consistent'")
-FULL_SIZE = ("table9", pytest.param("convergence", marks=STALE), "snapshots", "cputime",
-             "taguchi", "sweep-cfl", "sweep-ratio", "sweep-dx")
+FULL_SIZE = ("table9", "convergence", "snapshots", "cputime", "taguchi", "sweep-cfl",
+             "sweep-ratio", "sweep-dx")
 
 
 @pytest.mark.parametrize("name", FULL_SIZE)

@@ -284,7 +284,7 @@ DERIVED = [
     (RESULTS, "(22 cases, {:.0f} min on 2 cores", lambda: (minutes("table9"),)),
     (RESULTS, "{:.0f} min on 2 cores for the rest", lambda: (minutes("convergence"),)),
     (RESULTS, "({:.2f} min with CI running", lambda: (minutes("snapshots"),)),
-    (RESULTS, "(15 cases, {:.1f} min", lambda: (minutes("cputime"),)),
+    (RESULTS, "(35 cases, {:.1f} min: `started`", lambda: (minutes("cputime"),)),
     (RESULTS, "add up to {:.1f} min", lambda: (csv("cputime/cputime.csv").wall_total_s.sum() / 60,)),
     (RESULTS, "(27 runs; {:.1f} min", lambda: (minutes("taguchi"),)),
     (RESULTS, "{:.1f} of the cases' {:.1f} min of `wall_s`",
@@ -437,11 +437,14 @@ TRACEABLE = [
      ["0.015"], (1,)),
     (RESULTS, "(R^2 0.949). At fixed h/dx the", "`dispersion/plane_wave_prediction.csv`)",
      ["dispersion/plane_wave_prediction.csv"], [], (1,)),
-    (RESULTS, "| target | measured | met? |", "| sph 1.02, csph 1.01, fdtd 1.04 | yes |",
-     ["bench/bench.json"], ["1.44", "2000", "0.9", "1.1"], (1, 1e-9)),
-    (RESULTS, "csph step time over sph's, same", "1.66x.", ["bench/bench.json"], ["1.44"],
-     (1, 1e3)),
-    (RESULTS, "- Memory (fresh process", "376 B/point.", ["bench/bench.json"], [], (1,)),
+    (RESULTS, "| target | measured | met? |", "| sph 1.08, csph 1.00, fdtd 1.05 | yes |",
+     ["bench/bench.json"], ["1.44", "2000", "0.9", "1.1", "250", "0.85", "1.5"], (1, 1e-9)),
+    (RESULTS, "| lever | regular | 10 % perturbed |", "| 296 M | 278 M |",
+     ["bench/levers.json"], [], (1e6,)),
+    (RESULTS, "- Memory (fresh process", "`test_stepping_allocates_nothing`).",
+     ["bench/bench.json"], ["190"], (1,)),
+    (RESULTS, "- The CI speed guard", "against the 2x limit.", [],
+     ["0.86", "0.98", "0.92", "1.84", "1.80", "1.85", "0.82", "1.31"], (1,)),
 ]
 
 
@@ -496,8 +499,8 @@ def test_the_checks_catch_a_drifted_number():
     """A README number changed in memory is caught by the passage check and the derived check."""
     entry = next(e for e in TRACEABLE if e[1] == "- Memory (fresh process")
     text = doc(RESULTS)
-    assert "peak 379 B/point" in text
-    assert untraced(RESULTS, text.replace("peak 379 B/point", "peak 380 B/point"), entry) == ["380"]
+    assert "peak 449 B/point" in text
+    assert untraced(RESULTS, text.replace("peak 449 B/point", "peak 450 B/point"), entry) == ["450"]
     name, template, values = DERIVED[0]
     assert " ".join(template.format(*values()).split()) in doc(name)
     drifted = template.format(*(v + 0.002 for v in values()))
