@@ -22,7 +22,7 @@ COMMON_FIELDS = ("dx", "h", "dt", "layout", "delta", "seed")
 @dataclass(frozen=True)
 class Discretisation:
     """Everything a method needs beyond the problem: dx lattice spacing (m), h smoothing length
-    (m, particle methods), dt time step (s), the layout [S23] (layout, delta, seed), and
+    (m, particle methods), dt time step (s), the layout [E23] (layout, delta, seed), and
     ``options``, the method options given (name, value) pairs, each method reading its own
     (:class:`methods.options.MethodOptions`)."""
 
@@ -47,7 +47,7 @@ class Discretisation:
         return cls.make(**d)
 
     def cfl(self, c0: float) -> float:
-        """Courant number [S12]."""
+        """Courant number [E12]."""
         return c0 * self.dt / self.dx
 
     def as_dict(self) -> dict:

@@ -1,4 +1,4 @@
-"""Particle layouts [S23]: the regular lattice of a problem and its seeded perturbation."""
+"""Particle layouts [E23]: the regular lattice of a problem and its seeded perturbation."""
 from __future__ import annotations
 
 import numpy as np

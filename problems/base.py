@@ -1,4 +1,4 @@
-"""Problem interface (SPEC §6): medium, domain, exact solution, boundary description.
+"""Problem interface (docs/problems-and-methods.md): medium, domain, exact solution, boundary description.
 
 A problem knows nothing about discretisations. It states *what* happens at its boundaries
 (declaratively, :class:`Boundary`) and what lies inside its domain (obstacles and material
@@ -34,7 +34,7 @@ class Domain:
 
 @dataclass(frozen=True)
 class Boundary:
-    """Declarative boundary treatment (SPEC §6).
+    """Declarative boundary treatment (docs/problems-and-methods.md).
 
     driven_x_max: points with ``x <= driven_x_max`` take the exact fields every step.
     copy_rows: ``(y_lo, y_hi)``; points below ``y_lo`` copy the row at ``y_lo``, points above
@@ -76,7 +76,7 @@ class Problem(ABC):
     medium: Medium
     domain: Domain
     boundary: Boundary
-    amplitude: float  # p_ref of the error norms [S24]
+    amplitude: float  # p_ref of the error norms [E24]
     t_end: float
     output_times: tuple[float, ...]
     defaults: Defaults
@@ -96,7 +96,7 @@ class Problem(ABC):
 
     @abstractmethod
     def error_region(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """Boolean mask of the points over which errors [S24] are taken."""
+        """Boolean mask of the points over which errors [E24] are taken."""
 
     def describe(self) -> dict:
         """Parameters of this problem instance, for run records."""

@@ -1,4 +1,4 @@
-"""2D Gaussian acoustic pulse of the CAA workshops, [S21]-[S22]."""
+"""2D Gaussian acoustic pulse of the CAA workshops, [E21]-[E22]."""
 from __future__ import annotations
 
 import functools
@@ -29,9 +29,9 @@ def _bessel_derivatives(z: np.ndarray) -> tuple[np.ndarray, ...]:
 
 @dataclass(frozen=True)
 class GaussianPulse(Problem):
-    """Pulse ``p'(r,0) = A exp(-alpha r^2)``, ``alpha = ln 2 / b^2``, at rest [S21].
+    """Pulse ``p'(r,0) = A exp(-alpha r^2)``, ``alpha = ln 2 / b^2``, at rest [E21].
 
-    The exact solution [S22] is a Hankel-transform integral. It is radial, so for each time we
+    The exact solution [E22] is a Hankel-transform integral. It is radial, so for each time we
     evaluate it once on a radial grid by composite 16-point Gauss-Legendre quadrature in xi
     (one panel per period of the fastest oscillation, cut at ``xi = sqrt(160 alpha)`` where
     the integrand is below ``exp(-40)``), together with its first two r-derivatives (exact, from
@@ -80,7 +80,7 @@ class GaussianPulse(Problem):
         return _radial_table(self.A, self.b, self.c0, self.rho0, self.r_step, float(t), r_max)
 
     def exact(self, x: np.ndarray, y: np.ndarray, t: float) -> ExactFields:
-        """[S22] at points (x, y), time t (centred at the origin; t < 0 is the time reverse)."""
+        """[E22] at points (x, y), time t (centred at the origin; t < 0 is the time reverse)."""
         x = np.asarray(x, dtype=float)
         y = np.asarray(y, dtype=float)
         r = np.hypot(x, y)
@@ -98,7 +98,7 @@ class GaussianPulse(Problem):
 @functools.lru_cache(maxsize=64)
 def _radial_table(A: float, b: float, c0: float, rho0: float, r_step: float, t: float,
                   r_max: float) -> tuple[BPoly, BPoly]:
-    """p'(r) and u_r(r) at time t [S22] as quintic Hermite interpolants on an r_step grid.
+    """p'(r) and u_r(r) at time t [E22] as quintic Hermite interpolants on an r_step grid.
 
     A pure function, memoised: a study evaluates the same times in many cases."""
     alpha = math.log(2.0) / b**2

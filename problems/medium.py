@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class Medium:
-    """Quiescent lossless gas [S1]-[S3]."""
+    """Quiescent lossless gas [E1]-[E3]."""
 
     c0: float = 340.0
     rho0: float = 1.0

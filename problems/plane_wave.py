@@ -1,4 +1,4 @@
-"""Driven plane wave, [S20]."""
+"""Driven plane wave, [E20]."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -10,10 +10,10 @@ from .base import Boundary, Defaults, Domain, ExactFields, Medium, Problem
 
 @dataclass(frozen=True)
 class PlaneWave(Problem):
-    """``p' = A sin(omega t - k x)`` for ``x <= c0 t``, else 0 [S20]; driven from ``x <= 0``.
+    """``p' = A sin(omega t - k x)`` for ``x <= c0 t``, else 0 [E20]; driven from ``x <= 0``.
 
     Side rows beyond y = 0 and y = 1 copy their interior partner, so the wave stays planar.
-    Errors are taken in ``5 < x < 10, 0.1 < y < 0.4`` at 45 ms (SPEC §6.1).
+    Errors are taken in ``5 < x < 10, 0.1 < y < 0.4`` at 45 ms ([E20]).
     """
 
     A: float = 50.0

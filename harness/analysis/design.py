@@ -1,4 +1,4 @@
-"""The Taguchi study's L27(3^13) design and its ANOVA (SPEC §8). Pure statistics."""
+"""The Taguchi study's L27(3^13) design and its ANOVA ([E27]). Pure statistics."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -12,14 +12,14 @@ from scipy import stats
 
 N_RUNS, N_COLS, N_LEVELS = 27, 13, 3
 
-# (alpha, beta, gamma) of columns 1..13: level = (alpha a + beta b + gamma c) mod 3 (SPEC §8).
+# (alpha, beta, gamma) of columns 1..13: level = (alpha a + beta b + gamma c) mod 3 ([E27]).
 GENERATORS = ((1, 0, 0), (0, 1, 0), (1, 1, 0), (2, 1, 0), (0, 0, 1), (1, 0, 1), (2, 0, 1),
               (0, 1, 1), (1, 1, 1), (2, 1, 1), (0, 2, 1), (1, 2, 1), (2, 2, 1))
 SOURCES = ("A", "B", "C", "AB", "AC", "BC")  # the effects; "Error" and "Total" follow them
 
 
 def l27_array() -> np.ndarray:
-    """The 27 x 13 array of levels 0..2, generated from the SPEC §8 rule (run r = 9a + 3b + c)."""
+    """The 27 x 13 array of levels 0..2, generated from the rule of [E27] (run r = 9a + 3b + c)."""
     r = np.arange(N_RUNS)
     abc = np.stack([r // 9, (r // 3) % 3, r % 3], axis=1)
     return (abc @ np.array(GENERATORS).T) % N_LEVELS
@@ -33,7 +33,7 @@ def _frozen(d: Mapping) -> Mapping:
 class L27Design:
     """An L27(3^13) design: level array, sources -> 1-based columns, and factor levels.
 
-    Defaults are the SPEC §8 Taguchi study (plane wave): A = dx, B = h, C = dt.
+    Defaults are the Taguchi study [E27] (plane wave): A = dx, B = h, C = dt.
     """
 
     array: np.ndarray = field(default_factory=l27_array)
@@ -87,7 +87,7 @@ def _check_y(y) -> np.ndarray:
 
 
 def column_ss(y, design: L27Design = L27Design()) -> np.ndarray:
-    """SS_k = sum_l K_kl^2 / 9 - CF of each of the 13 columns (SPEC §8).
+    """SS_k = sum_l K_kl^2 / 9 - CF of each of the 13 columns ([E27]).
 
     Computed on y - mean(y): the same sums of squares, without cancellation (CF is then ~0).
     """
@@ -100,7 +100,7 @@ def column_ss(y, design: L27Design = L27Design()) -> np.ndarray:
 
 
 def anova(y, design: L27Design = L27Design()) -> pd.DataFrame:
-    """ANOVA of a response over the 27 runs (SPEC §8).
+    """ANOVA of a response over the 27 runs ([E27]).
 
     Rows A, B, C, AB, AC, BC, Error, Total. A factor's SS is its column's (2 dof), an
     interaction's the sum of its two columns (4 dof), Error pools columns 9, 10, 12, 13 (8 dof).
@@ -137,7 +137,7 @@ def anova(y, design: L27Design = L27Design()) -> pd.DataFrame:
 
 def two_way_means(y, design: L27Design = L27Design(), f1: str = "A",
                   f2: str = "B") -> pd.DataFrame:
-    """3 x 3 table of mean Y per level pair: index = f1 values, columns = f2 values (SPEC §8)."""
+    """3 x 3 table of mean Y per level pair: index = f1 values, columns = f2 values ([E27])."""
     y = _check_y(y)
     l1, l2 = design.factor_levels(f1), design.factor_levels(f2)
     if f1 == f2:

@@ -2,7 +2,7 @@
 
 A plane wave ``exp(i(k.x - omega t))`` on the semi-discrete scheme has ``omega_s = c0 |K(k)|``
 with ``K`` the method's symbol (:meth:`methods.base.Method.symbol`). The staggered leap-frog
-[S10]/[S17]-[S18] turns that into ``sin(omega dt / 2) = omega_s dt / 2``: stable while
+[E10]/[E17]-[E18] turns that into ``sin(omega dt / 2) = omega_s dt / 2``: stable while
 ``omega_s dt <= 2`` for every k, i.e. ``C <= 2 / max_k |K| dx``; beyond it the growth per
 step is the larger root of ``lambda^2 - (2 - (omega_s dt)^2) lambda + 1 = 0``.
 """
@@ -57,7 +57,7 @@ def plane_wave_wavenumber(method: str, disc: Discretisation, pw: PlaneWave) -> f
 
 def predicted_plane_wave_error(method: str, disc: Discretisation, pw: PlaneWave | None = None,
                                t: float | None = None) -> float:
-    """eps_pre [S24] that the phase error alone gives on the plane-wave problem: the driven
+    """eps_pre [E24] that the phase error alone gives on the plane-wave problem: the driven
     region fixes the phase at x = 0, so ``p' = A sin(omega t - k_num x)`` against the exact
     ``A sin(omega t - k x)``, RMS over the lattice points of the error region."""
     pw = pw or PlaneWave()
@@ -143,9 +143,11 @@ def measured_runs(pw: PlaneWave):
     from ..study.case import run_case
     from methods import resolve_discretisation
 
+    from tqdm import tqdm
+
     rows = []
     cases = [("h_ratio", 0.05, hr) for hr in RUN_RATIOS] + [("dx", dx, 1.5) for dx in RUN_SPACINGS]
-    for sweep, dx, hr in cases:
+    for sweep, dx, hr in tqdm(cases, desc="dispersion: plane-wave runs", unit="run"):
         disc = resolve_discretisation(pw, dx=dx, h_ratio=hr, cfl=0.35)
         rec = run_case(pw, "sph", disc, [pw.t_end], keep_fields=False).records[-1]
         rows.append(dict(sweep=sweep, method="sph", kernel="cubic", dx=dx, h_ratio=hr, cfl=0.35,
@@ -155,9 +157,9 @@ def measured_runs(pw: PlaneWave):
 
 
 def figures(out, phase, pwt, measured) -> None:
-    from ..output import plots
+    from ..output import style
 
-    plt = plots._pyplot()
+    plt = style.pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2), sharey=True)
     sel = phase[(phase.cfl == 0.1) & (phase.angle_deg == 0.0)]
     for ax, (method, kernel) in zip(axes, (("sph", "cubic"), ("sph", "wendland"), ("csph", "cubic"))):
@@ -173,7 +175,7 @@ def figures(out, phase, pwt, measured) -> None:
         ax.minorticks_off()
         ax.legend(fontsize=7)
     axes[0].set_ylabel("c_num / c0")
-    plots.save(fig, out / "phase_speed", ("png", "svg"))
+    style.save(fig, out / "phase_speed", ("png", "svg"))
     for sweep, xlabel in (("h_ratio", "h/dx (dx = 0.05 m)"), ("dx", "dx (m) (h/dx = 1.5)")):
         fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
         for (method, kernel), g in pwt[pwt.sweep == sweep].groupby(["method", "kernel"]):
@@ -189,7 +191,7 @@ def figures(out, phase, pwt, measured) -> None:
         for a in (a1, a2):
             a.set_xlabel(xlabel)
             a.legend(fontsize=7)
-        plots.save(fig, out / f"plane_wave_{sweep}", ("png", "svg"))
+        style.save(fig, out / f"plane_wave_{sweep}", ("png", "svg"))
 
 
 def summary(pwt, measured) -> str:

@@ -1,4 +1,4 @@
-"""Error norms [S24] of computed fields against a problem's exact solution."""
+"""Error norms [E24] of computed fields against a problem's exact solution."""
 from __future__ import annotations
 
 import numpy as np
@@ -15,7 +15,7 @@ def _diff(problem: Problem, s: Samples, name: str) -> np.ndarray:
 
 
 def error_norms(problem: Problem, f: Fields) -> dict:
-    """eps_pre, eps_vel, eps_rho (RMS, [S24]) and their max-norm variants, plus the point count.
+    """eps_pre, eps_vel, eps_rho (RMS, [E24]) and their max-norm variants, plus the point count.
 
     Velocity components may live on different points (Yee faces): the RMS is then
     ``sqrt(mean_u du^2 + mean_v dv^2)``, the same as ``sqrt(mean |u - u_exact|^2)`` when they

@@ -1,4 +1,4 @@
-"""``harness anova FILE.csv --response COLUMN [--scale S] [--out DIR]``: the SPEC §8 ANOVA of
+"""``harness anova FILE.csv --response COLUMN [--scale S] [--out DIR]``: the ANOVA [E27] of
 27 L27 responses, printed and written as ``anova.csv`` and ``anova.md``."""
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from ..output.records import atomic_write_text
 
 def add_parser(subparsers) -> None:
     """Register the ``anova`` subcommand."""
-    p = subparsers.add_parser("anova", help="ANOVA of the 27 responses of an L27 study (SPEC §8)")
+    p = subparsers.add_parser("anova", help="ANOVA of the 27 responses of an L27 study ([E27])")
     p.add_argument("file", help="CSV with 27 rows in L27 run order, or with a 'run' column 1..27")
     p.add_argument("--response", required=True, help="the column to analyse, e.g. eps_pre")
     p.add_argument("--scale", type=float, default=1.0,

@@ -16,6 +16,7 @@ def cmd_list(args) -> int:
     print("methods:")
     for name, cls in METHODS.items():
         print(f"  {name:12s} layouts: {', '.join(cls.layouts)}; {_first_line(cls)}")
+    print("\nequations [E1]...: docs/equations.md; every option: docs/usage.md")
     return 0
 
 

@@ -7,6 +7,7 @@ from pathlib import Path
 from methods import METHODS
 from problems import PROBLEMS
 
+from ..output.fields_vtk import require_meshio
 from ..study.single import SWEEP_CFL_MAX, courant_warnings, execute, plan_case
 from .common import EXIT_DIVERGED, floats
 
@@ -37,10 +38,13 @@ def cmd_run(args) -> int:
         args.problem, args.methods.split(","), dx=args.dx, h=args.h, h_ratio=args.h_ratio,
         dt=args.dt, cfl=args.cfl, t_end=args.t_end, times=args.times, layout=args.layout,
         delta=args.delta, seed=args.seed, options=method_options(args))
+    if args.save_fields:
+        require_meshio()  # refused before any work, naming the extra
     warnings = courant_warnings(problem, names, disc, args.force)
     out = Path(args.out) if args.out else Path("results/runs") / _dt.datetime.now().strftime(
         f"%Y%m%d-%H%M%S-{problem.name}")
-    _, failed = execute(problem, names, disc, times, out, warnings=warnings)
+    _, failed = execute(problem, names, disc, times, out, warnings=warnings,
+                        save_fields=Path(args.save_fields) if args.save_fields else None)
     return EXIT_DIVERGED if failed else 0
 
 
@@ -58,6 +62,9 @@ def add_parser(sub) -> None:
     run.add_argument("--layout", choices=("regular", "perturbed"))
     run.add_argument("--delta", type=float, default=0.0, help="perturbation, fraction of dx")
     run.add_argument("--seed", type=int, default=0, help="seed of the perturbed layout")
+    run.add_argument("--save-fields", metavar="DIR",
+                     help="also write each method's fields at the output times as VTK files "
+                          "(.vtu + .pvd time series, for ParaView; needs the extra 'vtk')")
     add_method_options(run)
     run.add_argument("--out", help="output folder (default: results/runs/<timestamp>-<problem>)")
     run.add_argument("--force", action="store_true",

@@ -1,5 +1,5 @@
-"""Acoustic energy of the csph forms on the Gaussian pulse: what the README's corrective-SPH
-section says about stability and dissipation, measured (``results/csph_forms/``).
+"""Acoustic energy of the csph forms on the Gaussian pulse: what docs/csph.md says about
+stability and dissipation, measured (``results/csph_forms/``).
 
     python -m harness.dev.csph_energy --out results/csph_forms
 
@@ -49,7 +49,7 @@ CASES = [
 
 def _everywhere(cls):
     """The consistent pair with both corrected operators at every particle, edges included
-    (no standard [S8]/[S6] band): the variant the README says is unstable."""
+    (no standard [E8]/[E6] band): the variant docs/csph.md says is unstable."""
 
     class Everywhere(cls):
         def _on_rebuild(self) -> None:

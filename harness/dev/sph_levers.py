@@ -5,7 +5,7 @@ on the regular and the 10 % perturbed lattice (``results/bench/levers.md``).
 
 250k particles at dx = 1, h/dx 1.44 (``harness.perf.hotpaths.particles``), cubic spline, 2
 numba threads, JIT warm, median of 11 rounds; pair-visits/s = list entries / seconds of
-[S8] + [S6]. The variants are written out here (compiled without numba's cache) so that the
+[E8] + [E6]. The variants are written out here (compiled without numba's cache) so that the
 steps stay measurable after the solvers moved on; the last one is the solvers' code path:
 
 0. previous path: piecewise kernel with branches, evaluated in both passes, signed indices;

@@ -1,4 +1,4 @@
-"""Figures of single runs (matplotlib imported lazily, Agg backend)."""
+"""Figures of single runs (``harness run``), drawn with the suite's style (:mod:`.style`)."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -8,34 +8,13 @@ import numpy as np
 from methods import Fields
 from problems import Problem
 
-
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    matplotlib.rcParams["svg.hashsalt"] = "sph-acoustics-bench"  # stable SVG ids
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def save(fig, path: Path, formats=("png",)) -> list[Path]:
-    out = []
-    for ext in formats:
-        p = Path(path).with_suffix("." + ext)
-        p.parent.mkdir(parents=True, exist_ok=True)
-        # no creation date in the file: the same data give the same bytes
-        meta = {"Date": None} if ext in ("svg", "pdf") else {}
-        fig.savefig(p, dpi=130, bbox_inches="tight", metadata=meta)
-        out.append(p)
-    _pyplot().close(fig)
-    return out
+from .style import DIVERGING, field_extent, pyplot, save
 
 
 def profile_along_y(problem: Problem, fields: dict[str, Fields], y0: float, path: Path,
                     formats=("png",)) -> list[Path]:
     """p' along the line y = y0 for each method (points within half a spacing), and the exact."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 4))
     t = None
     for name, f in fields.items():
@@ -57,21 +36,42 @@ def profile_along_y(problem: Problem, fields: dict[str, Fields], y0: float, path
 
 def pressure_maps(problem: Problem, fields: dict[str, Fields], path: Path,
                   formats=("png",)) -> list[Path]:
-    """2D maps of p' for each method, on a common colour scale."""
-    plt = _pyplot()
-    n = len(fields)
-    fig, axes = plt.subplots(1, n, figsize=(5 * n, 4.4), squeeze=False)
-    vmax = max(float(np.max(np.abs(f.p.values))) for f in fields.values()) or 1.0
-    d = problem.domain
-    aspect = (d.ymax - d.ymin) / (d.xmax - d.xmin)
-    for ax, (name, f) in zip(axes[0], fields.items()):
-        s = f.p
-        size = max(0.05, 2e5 / s.x.size * aspect)
-        im = ax.scatter(s.x, s.y, c=s.values, s=size, marker="s", cmap="RdBu_r", vmin=-vmax,
-                        vmax=vmax, rasterized=True, linewidths=0)
-        ax.set_aspect("equal")
-        ax.set_title(f"{name}, t = {s.t:.4g} s")
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
-    fig.colorbar(im, ax=axes[0].tolist(), label="p' (Pa)")
+    """One row per method: its p', the exact p' at the same points and time (one colour scale
+    for both), and the error p' - p'_exact (its own symmetric scale); every map cropped to where
+    the field is."""
+    plt = pyplot()
+    rows = list(fields.items())
+    exact = {name: problem.exact(f.p.x, f.p.y, f.p.t).p for name, f in rows}
+    vmax = max(max(float(np.max(np.abs(f.p.values))), float(np.max(np.abs(exact[n]))))
+               for n, f in rows) or 1.0
+    fig, axes = plt.subplots(len(rows), 3, figsize=(12.5, 3.9 * len(rows)), squeeze=False,
+                             constrained_layout=True)
+    for r, (name, f) in enumerate(rows):
+        s, e = f.p, exact[name]
+        box = field_extent(s.x, s.y, e if np.any(e) else s.values)
+        err = s.values - e
+        emax = float(np.max(np.abs(err))) or 1.0
+        size = _marker_size(s.x, s.y, box)
+        for c, (vals, title, lim, label) in enumerate((
+                (s.values, f"{name}: p'", vmax, "p' (Pa)"),
+                (e, "exact p'", vmax, "p' (Pa)"),
+                (err, f"{name}: p' - p'_exact", emax, "error (Pa)"))):
+            ax = axes[r, c]
+            im = ax.scatter(s.x, s.y, c=vals, s=size, marker="s", cmap=DIVERGING, vmin=-lim,
+                            vmax=lim, rasterized=True, linewidths=0)
+            ax.set_xlim(box[0], box[1])
+            ax.set_ylim(box[2], box[3])
+            ax.set_aspect("equal")
+            ax.set_title(f"{title}, t = {s.t:.4g} s")
+            ax.set_xlabel("x (m)")
+            if c == 0:
+                ax.set_ylabel("y (m)")
+            fig.colorbar(im, ax=ax, label=label, shrink=0.85)
     return save(fig, path, formats)
+
+
+def _marker_size(x: np.ndarray, y: np.ndarray, box: tuple[float, float, float, float]) -> float:
+    """Marker area (pt^2) that about tiles the cropped box with the points inside it."""
+    inside = (x >= box[0]) & (x <= box[1]) & (y >= box[2]) & (y <= box[3])
+    n = max(int(np.sum(inside)), 1)
+    return float(np.clip(5e4 / n, 0.05, 40.0))

@@ -1,4 +1,4 @@
-"""Versions, git commit and machine, recorded with every result (SPEC §9)."""
+"""Versions, git commit and machine, recorded with every result (docs/usage.md)."""
 from __future__ import annotations
 
 import os

@@ -47,7 +47,7 @@ class Workload:
 
 
 def fdtd_grid(n: int = 2000, steps: int = 10) -> Workload:
-    """``steps`` Yee steps [S17]-[S18] on an n x n float64 grid at Courant number 0.5."""
+    """``steps`` Yee steps [E17]-[E18] on an n x n float64 grid at Courant number 0.5."""
     rng = np.random.default_rng(0)
     p = rng.standard_normal((n, n))
     u, v = np.zeros((n + 1, n)), np.zeros((n, n + 1))
@@ -95,7 +95,7 @@ def rhs_fields(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def sph_rhs(pt: Particles, kid: int = 0, fields: tuple | None = None) -> Workload:
-    """One step's right-hand side of [S6]-[S9]: per-particle terms, momentum and continuity
+    """One step's right-hand side of [E6]-[E9]: per-particle terms, momentum and continuity
     sums over the CSR list. Work: directed pair-visits (each (i, j) entry feeds both sums).
     ``run.rates`` are the rates of the last call (drho, ax, ay); ``fields`` (rho', u, v)
     default to :func:`rhs_fields`."""
@@ -144,7 +144,7 @@ def sph_rhs_roofline(pt: Particles, kid: int = 0) -> Workload:
 
 
 def neighbour_build(pt: Particles) -> Workload:
-    """Cell-linked list -> CSR list [S11] for the particles. Work: particles."""
+    """Cell-linked list -> CSR list [E11] for the particles. Work: particles."""
     build_csr(pt.x, pt.y, pt.radius)
     return Workload("neighbour_build", lambda: build_csr(pt.x, pt.y, pt.radius),
                     float(pt.x.size), "particles")
@@ -161,7 +161,7 @@ def neighbour_binning(pt: Particles) -> Workload:
 
 
 def gaussian_exact(n: int = 1_000_000) -> Workload:
-    """The Gaussian pulse's exact pressure and velocity [S21] at n scattered points."""
+    """The Gaussian pulse's exact pressure and velocity [E21] at n scattered points."""
     g = GaussianPulse()
     rng = np.random.default_rng(2)
     x = rng.uniform(g.domain.xmin, g.domain.xmax, n)

@@ -1,6 +1,6 @@
 """Peer implementations timed beside ours (``harness bench --peers``; extra ``peers``).
 
-- Devito: its staggered velocity-pressure acoustic operator (the scheme of [S17]-[S18]:
+- Devito: its staggered velocity-pressure acoustic operator (the scheme of [E17]-[E18]:
   ``v.forward = v - dt/rho grad p``, ``p.forward = p - dt rho c^2 div v.forward``, space order 2,
   float64), OpenMP on the same threads as numba.
 - PySPH: ``LinkedListNNPS`` binning the same particles as our neighbour build.
@@ -69,7 +69,7 @@ def pysph_linked_list(pt: Particles) -> tuple[Workload, Workload]:
 
 def pysph_rhs(pt: Particles, threads: int, rho: np.ndarray, u: np.ndarray, v: np.ndarray,
               rho0: float, c2: float) -> tuple[Workload, dict[str, np.ndarray]]:
-    """One evaluation of [S6], [S8] by PySPH (its compiled group, OpenMP on ``threads``) on
+    """One evaluation of [E6], [E8] by PySPH (its compiled group, OpenMP on ``threads``) on
     the same particles, fields and cubic spline as our right-hand side (mass 1, density
     ``rho0 + rho``). The timed call is ``AccelerationEval.compute``, which finds each
     particle's neighbours from the cells of the last ``nnps.update()`` as it goes (PySPH's

@@ -1,4 +1,4 @@
-"""The linear-acoustic SPH rates [S6], [S8] written as PySPH ``Equation`` s (peer timing only).
+"""The linear-acoustic SPH rates [E6], [E8] written as PySPH ``Equation`` s (peer timing only).
 
 Imported by :func:`harness.perf.peers.pysph_rhs` when PySPH is installed. Particle arrays carry
 the total density ``rho = rho0 + rho'``; ``p`` holds ``p' = c0^2 rho'``.
@@ -21,7 +21,7 @@ class LinearPressure(Equation):
 
 
 class LinearContinuity(Equation):
-    """[S6]: ``d rho'_i/dt = rho_i sum_j (m_j/rho_j) (u_i - u_j) . grad_i W_ij``."""
+    """[E6]: ``d rho'_i/dt = rho_i sum_j (m_j/rho_j) (u_i - u_j) . grad_i W_ij``."""
 
     def initialize(self, d_idx, d_arho):
         d_arho[d_idx] = 0.0
@@ -32,7 +32,7 @@ class LinearContinuity(Equation):
 
 
 class LinearMomentum(Equation):
-    """[S8]: ``a_i = -sum_j m_j (p'_i/rho_i^2 + p'_j/rho_j^2) grad_i W_ij``."""
+    """[E8]: ``a_i = -sum_j m_j (p'_i/rho_i^2 + p'_j/rho_j^2) grad_i W_ij``."""
 
     def initialize(self, d_idx, d_au, d_av):
         d_au[d_idx] = 0.0

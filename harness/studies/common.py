@@ -11,7 +11,7 @@ DELTAS = (0.0, 0.05, 0.10)
 
 
 def gaussian_case(method: str, dx: float, delta: float = 0.0, seed: int = 0, **disc) -> CaseSpec:
-    """The Gaussian pulse [S21] on its defaults (h/dx 1.44, C 0.1, outputs t0 and t1)."""
+    """The Gaussian pulse [E21] on its defaults (h/dx 1.44, C 0.1, outputs t0 and t1)."""
     layout = "perturbed" if delta else "regular"
     return CaseSpec("gaussian", method, {"dx": dx, "layout": layout, "delta": delta, "seed": seed,
                                          **disc})

@@ -1,10 +1,10 @@
 """convergence: eps_pre of every method x layout against dx on the Gaussian pulse, with the
-observed order from a least-squares fit of log eps_pre against log dx (SPEC §8)."""
+observed order from a least-squares fit of log eps_pre against log dx (docs/usage.md)."""
 from __future__ import annotations
 
 import pandas as pd
 
-from ..output import plots
+from ..output import style
 from ..study.spec import Study, StudyData
 from ..analysis.fits import loglog_slope
 from ..output.tables import layout_label, markdown, write_table
@@ -37,7 +37,7 @@ def report(data: StudyData) -> list[str]:
 
 
 def _figure(r: pd.DataFrame, o: pd.DataFrame, path) -> list[str]:
-    plt = plots._pyplot()
+    plt = style.pyplot()
     t1 = r["t"].max()
     fig, ax = plt.subplots(figsize=(6.5, 4.8))
     for (m, d), g in r[r.t == t1].groupby(["method", "delta"], sort=False):
@@ -55,7 +55,7 @@ def _figure(r: pd.DataFrame, o: pd.DataFrame, path) -> list[str]:
     ax.set_ylabel(f"eps_pre at t = {t1:g} s")
     ax.set_title("Gaussian pulse: convergence")
     ax.legend(fontsize=7)
-    return [p.name for p in plots.save(fig, path, ("png", "svg"))]
+    return [p.name for p in style.save(fig, path, ("png", "svg"))]
 
 
 STUDY = Study("convergence", "eps_pre against dx, every method x layout, Gaussian pulse",

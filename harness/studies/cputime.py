@@ -1,5 +1,5 @@
 """cputime: wall and CPU seconds by phase (set-up, neighbour search, stepping) against dx and N
-for every method x layout, with the fitted exponent p of time ~ N^p (SPEC §8).
+for every method x layout, with the fitted exponent p of time ~ N^p (docs/usage.md).
 
 The cases span the convergence study's methods and layouts, sph and csph from 1e4 to 1.6e5
 particles (dx 0.32-0.08), fdtd from 1.8e4 to 2.6e6 cells (dx 0.24-0.02), up to the first output
@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..output import plots
+from ..output import style
 from ..study.spec import Study, StudyData
 from ..analysis.fits import loglog_slope
 from ..output.tables import layout_label, markdown, write_table
@@ -93,7 +93,7 @@ def report(data: StudyData) -> list[str]:
 
 
 def _figure(tt: pd.DataFrame, ex: pd.DataFrame, path) -> list[str]:
-    plt = plots._pyplot()
+    plt = style.pyplot()
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.4))
     for (m, d), g in tt.groupby(["method", "delta"], sort=False):
         p = ex[(ex.method == m) & (ex.delta == d)]["p_total_wall"].iloc[0]
@@ -108,7 +108,7 @@ def _figure(tt: pd.DataFrame, ex: pd.DataFrame, path) -> list[str]:
         ax.legend(fontsize=7)
     a.set_title("time against N")
     b.set_title("time against dx")
-    return [p.name for p in plots.save(fig, path, ("png", "svg"))]
+    return [p.name for p in style.save(fig, path, ("png", "svg"))]
 
 
 STUDY = Study("cputime", "seconds by phase against dx and N, every method x layout",

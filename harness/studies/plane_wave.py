@@ -1,4 +1,4 @@
-"""Shared pieces of the plane-wave studies (SPEC §8): the case builder and the quick variant.
+"""Shared pieces of the plane-wave studies (docs/usage.md): the case builder and the quick variant.
 
 The quick variant keeps the code path and shortens the problem: the domain ends at 12.5 m and
 the errors are taken at 31 ms, when the wave front (at c0 t = 10.5 m) has passed the error

@@ -1,13 +1,13 @@
 """snapshots: contour maps of rho' at 500, 1000, 1500 and 2000 steps and profiles along the
 x-axis against the exact solution (rho' at 1000 steps; rho', p', u at 2000 steps), Gaussian
-pulse, dx 0.06, C 0.02, h/dx 1.44 (SPEC §8). The fields are kept in the case store (.npz)."""
+pulse, dx 0.06, C 0.02, h/dx 1.44 (docs/usage.md). The fields are kept in the case store (.npz)."""
 from __future__ import annotations
 
 import numpy as np
 
 from problems import get_problem
 
-from ..output import plots
+from ..output import style
 from ..study.spec import CaseSpec, Study, StudyData
 from ..output.tables import fmt_e, markdown, write_table
 
@@ -42,7 +42,7 @@ def report(data: StudyData) -> list[str]:
 
 
 def _maps(arrays: dict, path) -> list[str]:
-    plt = plots._pyplot()
+    plt = style.pyplot()
     n_t = sum(1 for k in next(iter(arrays.values())) if k.startswith("map_axes_"))
     fig, axes = plt.subplots(len(arrays), n_t, figsize=(3.4 * n_t, 3.2 * len(arrays)),
                              squeeze=False)
@@ -53,16 +53,21 @@ def _maps(arrays: dict, path) -> list[str]:
             x0, y0, s = a[f"map_axes_{i}"]
             xs, ys = x0 + s * np.arange(g.shape[1]), y0 + s * np.arange(g.shape[0])
             levels = np.linspace(-vmax, vmax, 21)
-            cs = ax.contourf(xs, ys, np.nan_to_num(g), levels=levels, cmap="RdBu_r", extend="both")
+            cs = ax.contourf(xs, ys, np.nan_to_num(g), levels=levels, cmap=style.DIVERGING,
+                             extend="both")
+            gx, gy = np.meshgrid(xs, ys)
+            box = style.field_extent(gx.ravel(), gy.ravel(), np.nan_to_num(g).ravel())
+            ax.set_xlim(box[0], box[1])
+            ax.set_ylim(box[2], box[3])
             ax.set_aspect("equal")
             ax.set_title(f"{m}: {int(a[f't_{i}'][1])} steps", fontsize=9)
             ax.tick_params(labelsize=7)
     fig.colorbar(cs, ax=axes.ravel().tolist(), label="rho' (kg/m^3)")
-    return [p.name for p in plots.save(fig, path, ("png", "svg"))]
+    return [p.name for p in style.save(fig, path, ("png", "svg"))]
 
 
 def _profiles(arrays: dict, path) -> list[str]:
-    plt = plots._pyplot()
+    plt = style.pyplot()
     problem = get_problem("gaussian")
     a0 = next(iter(arrays.values()))
     n_t = sum(1 for k in a0 if k.startswith("map_axes_"))
@@ -84,7 +89,7 @@ def _profiles(arrays: dict, path) -> list[str]:
         ax.set_ylabel(LABELS[name])
         ax.legend(fontsize=7)
     fig.tight_layout()
-    return [p.name for p in plots.save(fig, path, ("png", "svg"))]
+    return [p.name for p in style.save(fig, path, ("png", "svg"))]
 
 
 STUDY = Study("snapshots", "rho' maps and axis profiles at 500-2000 steps, Gaussian pulse",

@@ -1,4 +1,4 @@
-"""Plane-wave sweeps of sph (SPEC §8): sweep-cfl (eps_pre vs Courant number, 4-point moving
+"""Plane-wave sweeps of sph (docs/usage.md): sweep-cfl (eps_pre vs Courant number, 4-point moving
 average), sweep-ratio (eps_pre and mean neighbour count vs h/dx), sweep-dx (eps_pre vs dx with
 a straight-line fit). Divergent runs are kept and marked."""
 from __future__ import annotations
@@ -10,7 +10,7 @@ import pandas as pd
 
 from problems import get_problem
 
-from ..output import plots
+from ..output import style
 from ..study.spec import CaseSpec, Study, StudyData
 from ..output.tables import fmt_e, markdown, write_table
 from .plane_wave import plane_wave_case
@@ -57,7 +57,7 @@ def _rows(data: StudyData, x: str) -> pd.DataFrame:
 
 
 def _plot(r: pd.DataFrame, x: str, xlabel: str, title: str, extra=None):
-    plt = plots._pyplot()
+    plt = style.pyplot()
     fig, ax = plt.subplots(figsize=(7, 4.2))
     ok = ~r.diverged_run
     ax.plot(r[x][ok], r.eps_pre[ok], "o", ms=4, label="eps_pre")
@@ -91,7 +91,7 @@ def report_cfl(data: StudyData) -> list[str]:
     fig, ax = _plot(r, "cfl", "Courant number C = c0 dt / dx", f"sweep-cfl (dx {r.dx.iloc[0]:g}, h {r.h.iloc[0]:g})",
                     lambda ax: ax.plot(r.cfl, r.eps_pre_ma4, "-", label="4-point moving average"))
     ax.legend(fontsize=8)
-    return files + [p.name for p in plots.save(fig, data.out / "sweep_cfl", ("png", "svg"))]
+    return files + [p.name for p in style.save(fig, data.out / "sweep_cfl", ("png", "svg"))]
 
 
 def report_ratio(data: StudyData) -> list[str]:
@@ -115,7 +115,7 @@ def report_ratio(data: StudyData) -> list[str]:
         ax2.set_ylabel("mean neighbour count (dotted)")
     fig, ax = _plot(r, "h_ratio", "h / dx", f"sweep-ratio (dx {r.dx.iloc[0]:g}, C 0.35)", twin)
     ax.legend(fontsize=8)
-    return files + [p.name for p in plots.save(fig, data.out / "sweep_ratio", ("png", "svg"))]
+    return files + [p.name for p in style.save(fig, data.out / "sweep_ratio", ("png", "svg"))]
 
 
 def line_fit(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float]:
@@ -142,7 +142,7 @@ def report_dx(data: StudyData) -> list[str]:
                                        label=f"fit {a:.3g} + {b:.3g} dx, R^2 {r2:.3f}"))
     ax.set_yscale("linear")
     ax.legend(fontsize=8)
-    return files + [p.name for p in plots.save(fig, data.out / "sweep_dx", ("png", "svg"))]
+    return files + [p.name for p in style.save(fig, data.out / "sweep_dx", ("png", "svg"))]
 
 
 CFL = Study("sweep-cfl", "eps_pre against the Courant number, plane wave (sph)", cfl_cases,

@@ -1,11 +1,11 @@
 """table9: eps_pre of sph, csph and fdtd on the Gaussian pulse at t0 and t1, dx 0.12 and 0.06,
-regular and 5 % / 10 %-perturbed layouts over several seeds (SPEC §8)."""
+regular and 5 % / 10 %-perturbed layouts over several seeds (docs/usage.md)."""
 from __future__ import annotations
 
 import numpy as np
 import pandas as pd
 
-from ..output import plots
+from ..output import style
 from ..study.spec import CaseSpec, Study, StudyData
 from ..output.tables import fmt_e, layout_label, markdown, write_table
 from .common import DELTAS, gaussian_case, layouts_for, methods_in
@@ -50,7 +50,7 @@ def report(data: StudyData) -> list[str]:
                         cell += f" ± {fmt_e(r.eps_pre_std, 1)} (n={r.n_seeds - r.n_failed})"
                     cells.append(cell)
             lines.append(cells)
-    note = ("\neps_pre [S24] of the Gaussian pulse; perturbed cells: mean ± sample standard "
+    note = ("\neps_pre [E24] of the Gaussian pulse; perturbed cells: mean ± sample standard "
             "deviation over seeds. n/a: FDTD has no perturbed layout.\n")
     files = write_table(data.out, "table9", s, markdown(header, lines) + note,
                         "table9: eps_pre, Gaussian pulse")
@@ -59,7 +59,7 @@ def report(data: StudyData) -> list[str]:
 
 
 def _figure(s: pd.DataFrame, path) -> list[str]:
-    plt = plots._pyplot()
+    plt = style.pyplot()
     dxs = sorted(s["dx"].unique(), reverse=True)
     t1 = s["t"].max()
     fig, axes = plt.subplots(1, len(dxs), figsize=(5 * len(dxs), 3.8), squeeze=False, sharey=True)
@@ -77,7 +77,7 @@ def _figure(s: pd.DataFrame, path) -> list[str]:
         ax.set_yscale("log")
     axes[0][0].set_ylabel("eps_pre")
     axes[0][-1].legend(title="layout")
-    return [p.name for p in plots.save(fig, path, ("png", "svg"))]
+    return [p.name for p in style.save(fig, path, ("png", "svg"))]
 
 
 STUDY = Study("table9", "SPH, CSPH and FDTD on the Gaussian pulse, regular and perturbed layouts",

@@ -1,4 +1,4 @@
-"""taguchi: 27 plane-wave runs of sph on the L27(3^13) design of SPEC §8 (A = dx, B = h,
+"""taguchi: 27 plane-wave runs of sph on the L27(3^13) design [E27] (A = dx, B = h,
 C = dt), the ANOVA of eps_pre, eps_vel and eps_rho, the AxB two-way table of mean eps_pre and
 the optimum A-B combination; figures of the main effects and of the AxB interaction."""
 from __future__ import annotations
@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 
 from ..analysis import anova_table as anova_cli
-from ..output import plots
+from ..output import style
 from ..analysis.design import L27Design, anova, optimum, two_way_means
 from ..output.records import atomic_write_text, write_csv
 from ..study.spec import CaseSpec, Study, StudyData
@@ -62,7 +62,7 @@ def report(data: StudyData) -> list[str]:
 
 
 def _figures(r: pd.DataFrame, des: L27Design, tw: pd.DataFrame, out) -> list[str]:
-    plt = plots._pyplot()
+    plt = style.pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.6), sharey=True)
     for ax, f in zip(axes, ("A", "B", "C")):
         lv = des.factor_levels(f)
@@ -75,7 +75,7 @@ def _figures(r: pd.DataFrame, des: L27Design, tw: pd.DataFrame, out) -> list[str
     axes[0].set_ylabel("level mean / overall mean")
     axes[-1].legend(fontsize=8)
     fig.suptitle("taguchi: main effects")
-    files = [p.name for p in plots.save(fig, out / "main_effects", ("png", "svg"))]
+    files = [p.name for p in style.save(fig, out / "main_effects", ("png", "svg"))]
     fig, ax = plt.subplots(figsize=(5.5, 4))
     for h in tw.columns:
         ax.plot(tw.index, tw[h], "o-", label=f"h = {h:g} m")
@@ -83,7 +83,7 @@ def _figures(r: pd.DataFrame, des: L27Design, tw: pd.DataFrame, out) -> list[str
     ax.set_ylabel("mean eps_pre")
     ax.set_title("taguchi: A x B interaction")
     ax.legend()
-    files += [p.name for p in plots.save(fig, out / "interaction_AB", ("png", "svg"))]
+    files += [p.name for p in style.save(fig, out / "interaction_AB", ("png", "svg"))]
     return files
 
 

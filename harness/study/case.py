@@ -48,7 +48,7 @@ def run_case(problem: Problem, method_name: str, disc: Discretisation, times: li
              keep_fields: bool = True, progress: bool = False) -> CaseResult:
     """Run one method to each output time; a blow-up is recorded, not raised.
 
-    Each record carries the errors [S24] at that time and the cumulative wall/CPU seconds by
+    Each record carries the errors [E24] at that time and the cumulative wall/CPU seconds by
     phase up to it (setup, neighbour search, stepping; the phases are exclusive).
     ``progress`` shows a bar (tqdm) once the run has taken more than a few seconds.
     """

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -46,6 +47,8 @@ def report_study(out: Path, studies: Mapping[str, Study]) -> list[str]:
                          f"{', '.join(studies)}")
     study = studies[meta["study"]]
     store = CaseStore(out / meta["store"])
+    print(f"report {meta['study']}: {len(meta.get('cases', []))} records -> tables and figures",
+          file=sys.stderr, flush=True)
     rows = load_rows(meta, store)
     write_csv(out / "runs.csv", rows)
     return ["runs.csv", *study.report(StudyData(meta=meta, out=out, rows=rows, store=store))]

@@ -15,7 +15,7 @@ from problems.base import Problem
 
 
 def point_count(problem: Problem, disc: Discretisation) -> int:
-    """Points (particles or cells) on the problem's lattice [S23], computed without allocating."""
+    """Points (particles or cells) on the problem's lattice [E23], computed without allocating."""
     d, eps = problem.domain, 1e-9 * disc.dx
     nx = math.floor((d.xmax + eps) / disc.dx) - math.ceil((d.xmin - eps) / disc.dx) + 1
     ny = math.floor((d.ymax + eps) / disc.dx) - math.ceil((d.ymin - eps) / disc.dx) + 1

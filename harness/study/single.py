@@ -13,6 +13,7 @@ from problems import PROBLEMS, Problem, get_problem
 from problems.exceptions import UsageError
 
 from ..output import plots
+from ..output.fields_vtk import save_fields as save_vtk
 from ..output.provenance import provenance
 from ..output.records import write_csv, write_json
 from ..output.tables import render
@@ -41,14 +42,14 @@ def plan_times(problem: Problem, t_end: float | None, times: list[float] | None)
     return sorted(set(out + [t_end]))
 
 
-#: the top of the sweep-cfl study's range (SPEC §8): sph ran stably on the plane wave up to
+#: the top of the sweep-cfl study's range (docs/usage.md): sph ran stably on the plane wave up to
 #: here; beyond it nothing of ours vouches for a run (free edges diverge below the lattice bound
 #: of `harness dispersion`), so sph and csph warn and need --force
 SWEEP_CFL_MAX = 0.925
 #: refuse runs whose estimated peak memory exceeds this fraction of the available memory
 MEMORY_FRACTION = 0.8
 #: refuse runs of more time steps than this (a mistyped t_end or dt, not a real study: the
-#: longest of SPEC §8 takes 90 000)
+#: longest of the studies takes 90 000)
 MAX_STEPS = 10**8
 
 
@@ -162,12 +163,17 @@ def summary(rows: list[dict]) -> str:
 
 def execute(problem: Problem, names: list[str], disc: Discretisation, times: list[float],
             out: Path, stem: str = "runs", maps: bool = True,
-            warnings: dict[str, str] | None = None) -> tuple[list[dict], bool]:
-    """Run every method on one case; write ``<stem>.csv``, meta JSON and figures into out."""
+            warnings: dict[str, str] | None = None,
+            save_fields: Path | None = None) -> tuple[list[dict], bool]:
+    """Run every method on one case; write ``<stem>.csv``, meta JSON and figures into out;
+    with ``save_fields`` each method's fields at every output time as VTK files there."""
     prov = provenance()  # the code as it is when the run starts
     rows, fields, failed = [], {}, False
+    saved: list[Path] = []
     for name in names:
         res = run_case(problem, name, disc, times, progress=True)
+        if save_fields is not None and res.fields:
+            saved += save_vtk(save_fields, problem, name, get_method(name).family, res.fields)
         for r in res.records:
             r["warning"] = (warnings or {}).get(name, "")
         rows.extend(res.records)
@@ -190,6 +196,8 @@ def execute(problem: Problem, names: list[str], disc: Discretisation, times: lis
             written.append("pressure_map.png")
     print(summary(rows))
     print(f"\nwrote {', '.join(str(out / w) for w in written)}")
+    if saved:
+        print(f"fields for ParaView: {', '.join(str(p) for p in saved if p.suffix == '.pvd')}")
     if failed:
         print("error: at least one run diverged (see the 'error' column of the CSV)", file=sys.stderr)
     return rows, failed

@@ -1,9 +1,9 @@
-"""Numba kernels of the Yee staggered-grid scheme [S17]-[S18].
+"""Numba kernels of the Yee staggered-grid scheme [E17]-[E18].
 
 Layout: ``p[i, j]`` at cell centres, ``u[i, j]`` on the x-face left of cell i (``nx+1`` faces),
 ``v[i, j]`` on the y-face below cell j (``ny+1`` faces). Outermost faces are rigid walls and
 are never written. Rows listed in ``copy_dst`` take the values of rows ``copy_src`` (the copied
-side rows of the plane wave, SPEC §6.1) after every update of the field.
+side rows of the plane wave, [E20]) after every update of the field.
 """
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from numba import njit, prange
 
 @njit(cache=True, parallel=True, fastmath=False)
 def update_velocity(p, u, v, cu):
-    """[S17]: ``u -= cu * (p[i] - p[i-1])`` on interior faces; ``cu = dt / (rho0 dx)``."""
+    """[E17]: ``u -= cu * (p[i] - p[i-1])`` on interior faces; ``cu = dt / (rho0 dx)``."""
     nx, ny = p.shape
     for i in prange(nx):  # branch-free inner loops, so that they vectorise
         for j in range(1, ny):
@@ -24,7 +24,7 @@ def update_velocity(p, u, v, cu):
 
 @njit(cache=True, parallel=True, fastmath=False)
 def update_pressure(p, u, v, cp):
-    """[S18]: ``p -= cp * div(u)``; ``cp = rho0 c0^2 dt / dx``."""
+    """[E18]: ``p -= cp * div(u)``; ``cp = rho0 c0^2 dt / dx``."""
     nx, ny = p.shape
     for i in prange(nx):
         for j in range(ny):
@@ -41,7 +41,7 @@ def copy_rows(a, copy_src, copy_dst):
 
 @njit(cache=True)
 def yee_steps(p, u, v, cu, cp, nsteps, copy_src, copy_dst):
-    """Advance ``nsteps`` leap-frog steps of [S17]-[S18]."""
+    """Advance ``nsteps`` leap-frog steps of [E17]-[E18]."""
     for _ in range(nsteps):
         update_velocity(p, u, v, cu)
         copy_rows(u, copy_src, copy_dst)

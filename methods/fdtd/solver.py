@@ -1,4 +1,4 @@
-"""Yee staggered-grid FDTD [S17]-[S19] behind the Method interface."""
+"""Yee staggered-grid FDTD [E17]-[E19] behind the Method interface."""
 from __future__ import annotations
 
 import math
@@ -12,7 +12,7 @@ from ..base import Discretisation, Fields, Method, Samples
 
 def side_row_pairs(y: np.ndarray, copy_rows: tuple[float, float] | None) -> tuple[np.ndarray, np.ndarray]:
     """Indices (src, dst) of lattice rows: rows below y_lo copy the row at y_lo, rows above
-    y_hi copy the top interior row (largest y <= y_hi) (SPEC §6.1)."""
+    y_hi copy the top interior row (largest y <= y_hi) ([E20])."""
     if copy_rows is None:
         return np.zeros(0, np.int64), np.zeros(0, np.int64)
     lo, hi = copy_rows
@@ -46,12 +46,12 @@ class FDTD(Method):
 
     @classmethod
     def cfl_limit(cls, disc: Discretisation) -> float:
-        """[S19]: ``c0 dt sqrt(2)/dx <= 1`` on square cells."""
+        """[E19]: ``c0 dt sqrt(2)/dx <= 1`` on square cells."""
         return 1.0 / math.sqrt(2.0)
 
     @classmethod
     def symbol(cls, kx, ky, disc: Discretisation) -> np.ndarray:
-        """Staggered central differences [S17]-[S18]: ``K_a = (2/dx) sin(k_a dx/2)``."""
+        """Staggered central differences [E17]-[E18]: ``K_a = (2/dx) sin(k_a dx/2)``."""
         return 2.0 / disc.dx * np.sin(0.5 * disc.dx * np.stack([np.asarray(kx), np.asarray(ky)]))
 
     def _setup(self) -> None:

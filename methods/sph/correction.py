@@ -1,4 +1,4 @@
-"""Inline per-pair and per-particle algebra of corrective SPH [S13]-[S15], for :mod:`.csph_ops`.
+"""Inline per-pair and per-particle algebra of corrective SPH [E13]-[E15], for :mod:`.csph_ops`.
 
 ``L = M^{-1}`` is 2x2 symmetric, stored as ``L[i, 0] = L_xx, L[i, 1] = L_xy, L[i, 2] = L_yy``.
 Each helper keeps the exact floating-point evaluation order of the expression it replaced, so
@@ -12,7 +12,7 @@ from numba import njit
 
 @njit(cache=True, inline="always")
 def _moment_add(mxx, mxy, myy, f, dx, dy):
-    """One pair's term of [S13] ``M_i^{ab} = sum_j V_j d_a W_ij (x_j - x_i)^b`` with
+    """One pair's term of [E13] ``M_i^{ab} = sum_j V_j d_a W_ij (x_j - x_i)^b`` with
     ``f = V_j F_ij`` and ``(dx, dy) = x_i - x_j``: returns ``M - f x_ij (x) x_ij``."""
     return mxx - f * dx * dx, mxy - f * dx * dy, myy - f * dy * dy
 

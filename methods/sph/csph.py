@@ -1,31 +1,31 @@
-"""Corrective SPH [S13]-[S16]: the kernel-gradient correction on top of :class:`SPH`.
+"""Corrective SPH [E13]-[E16]: the kernel-gradient correction on top of :class:`SPH`.
 
 Everything but the two rates is inherited: kernels, neighbour list, layouts, boundaries and
-the leap-frog [S10]. ``L_i = M_i^{-1}`` [S13] is recomputed from the current positions in the
+the leap-frog [E10]. ``L_i = M_i^{-1}`` [E13] is recomputed from the current positions in the
 momentum pass of every step (fused with it: no extra pass over the pairs), and the next
 step's continuity rate uses it at those same positions. Three forms, by ``correction``:
 
-``consistent`` (default): both corrected operators [S14]/[S15] at the particles with full
+``consistent`` (default): both corrected operators [E14]/[E15] at the particles with full
     kernel support (farther than the support radius from the edge of the particle cloud;
-    the record's ``corrected_fraction``), standard [S8]/[S6] (an adjoint pair) at truncated
+    the record's ``corrected_fraction``), standard [E8]/[E6] (an adjoint pair) at truncated
     edges, and delta-SPH density diffusion (Antuono et al. 2010, Marrone et al. 2011)
     ``D_i = 2 delta h c0 sum_j V_j |F_ij| (rho'_j - rho'_i - (g_i + g_j).(x_j - x_i)/2)`` with
     the corrected gradients ``g``. D vanishes for linear fields and is a fourth-order
     hyperdiffusion on smooth ones, so it keeps the consistency while damping the grid-scale
     noise that the non-adjoint pair feeds; delta = 0.1 is the literature's standard value.
-    The diffusion is explicit (forward Euler in the continuity half of [S10]); its largest
+    The diffusion is explicit (forward Euler in the continuity half of [E10]); its largest
     rate, on a checkerboard, is at most ``4 delta h c0 sum_j V_j |F_ij| = 80 delta c0 / (7 h)``
     for the cubic kernel, so it needs ``C <= 0.175 (h/dx) / delta``.
-``gradient``: momentum with the corrected gradient [S14],
+``gradient``: momentum with the corrected gradient [E14],
     ``a_i = -(1/rho_i) L_i sum_j V_j (p'_j - p'_i) grad_i W_ij``; continuity its adjoint,
     ``d rho'_i/dt = -rho_i sum_j V_j (L_i u_i + L_j u_j) . grad_i W_ij``: skew-adjoint, the
     acoustic energy ``E = sum V_i (p_i^2/(2 rho0 c0^2) + rho0 |u_i|^2/2)`` is conserved on any
     layout, but the divergence keeps a zeroth-order error where ``sum_j V_j grad_i W_ij != 0``.
-``divergence``: continuity with the corrected divergence [S15]; momentum its adjoint,
+``divergence``: continuity with the corrected divergence [E15]; momentum its adjoint,
     ``a_i = -sum_j m_j (p_i/rho_i^2 L_i + p_j/rho_j^2 L_j) grad_i W_ij`` (Bonet & Lok 1999):
     energy and momentum conserved, the gradient keeps standard SPH's zeroth-order error.
 
-Why this pairing, and what each form measures: the README's corrective-SPH section.
+Why this pairing, and what each form measures: docs/csph.md.
 Particles whose ``M_i`` is near-singular fall back to ``L_i = I`` (``n_fallback``).
 """
 from __future__ import annotations

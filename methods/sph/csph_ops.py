@@ -1,9 +1,9 @@
-"""Numba kernels of corrective SPH [S13]-[S16] (kernel-gradient correction).
+"""Numba kernels of corrective SPH [E13]-[E16] (kernel-gradient correction).
 
 The 2x2 symmetric matrices ``L = M^{-1}`` are stored as ``L[:, 0] = L_xx, L[:, 1] = L_xy,
-L[:, 2] = L_yy``. Two adjoint pairs (see :mod:`methods.sph.csph`): the corrected gradient [S14]
+L[:, 2] = L_yy``. Two adjoint pairs (see :mod:`methods.sph.csph`): the corrected gradient [E14]
 (:func:`acceleration_corrected`) with its adjoint divergence (:func:`continuity_adjoint`), and
-the corrected divergence [S15] (:func:`continuity_rate`) with its adjoint gradient
+the corrected divergence [E15] (:func:`continuity_rate`) with its adjoint gradient
 (:func:`acceleration_adjoint`); and the consistent pair, both operators corrected
 (:func:`acceleration_consistent` with :func:`continuity_rate` and its density diffusion).
 The first pass of a step at new positions stores ``F_ij`` per list entry in ``fpair``; the passes
@@ -20,7 +20,7 @@ from .ops import momentum_sum
 
 @njit(cache=True, parallel=True)
 def correction_matrices(x, y, vol, offsets, nbrs, kid, h, min_rel_det, L, use, fpair):
-    """[S13] ``M_i^{ab} = sum_j V_j d_a W_ij (x_j - x_i)^b`` and its guarded inverse; stores
+    """[E13] ``M_i^{ab} = sum_j V_j d_a W_ij (x_j - x_i)^b`` and its guarded inverse; stores
     ``fpair[k] = F_ij`` for the passes after it at the same positions."""
     for i in prange(x.size):
         mxx = 0.0
@@ -38,7 +38,7 @@ def correction_matrices(x, y, vol, offsets, nbrs, kid, h, min_rel_det, L, use, f
 @njit(cache=True, parallel=True)
 def acceleration_corrected(x, y, rho, vol, offsets, nbrs, kid, h, rho0, c2, min_rel_det, L, use,
                            fpair, ax, ay):
-    """[S13] and [S16] with the corrected gradient [S14] in one pass over the pairs:
+    """[E13] and [E16] with the corrected gradient [E14] in one pass over the pairs:
     ``a_i = -(1/rho_i) L_i sum_j V_j (p'_j - p'_i) grad_i W_ij``, ``p' = c0^2 rho'``.
     Stores L and ``fpair[k] = F_ij`` (used by the next continuity rate at the same positions)."""
     for i in prange(x.size):
@@ -68,7 +68,7 @@ def acceleration_corrected(x, y, rho, vol, offsets, nbrs, kid, h, rho0, c2, min_
 @njit(cache=True, parallel=True)
 def acceleration_consistent(x, y, rho, pterm, vol, mass, offsets, nbrs, kid, h, rho0, c2,
                             min_rel_det, interior, L, use, g, fpair, acc):
-    """[S13], the corrected gradient [S14] of rho' and the momentum rate [S16], one pass.
+    """[E13], the corrected gradient [E14] of rho' and the momentum rate [E16], one pass.
 
     Every particle gets ``g_i = L_i sum_j V_j (rho'_j - rho'_i) grad_i W_ij`` (the plain sum
     where ``M_i`` is near-singular), which the density diffusion of :func:`continuity_rate`
@@ -76,7 +76,7 @@ def acceleration_consistent(x, y, rho, pterm, vol, mass, offsets, nbrs, kid, h, 
     ``acc`` because a parallel numba function of 20 or more arguments leaks memory on every
     call (numba 0.68); ``fpair[k] = F_ij`` is stored for the continuity pass. Where
     ``interior`` (full kernel support) and ``M_i`` is invertible: ``use[i]``, ``a_i = -c0^2 g_i / rho_i``;
-    elsewhere ``L_i = I`` and the standard symmetric [S8], which with [S6] is an adjoint pair
+    elsewhere ``L_i = I`` and the standard symmetric [E8], which with [E6] is an adjoint pair
     at truncated edges."""
     for i in prange(x.size):
         mxx = 0.0
@@ -112,11 +112,11 @@ def acceleration_consistent(x, y, rho, pterm, vol, mass, offsets, nbrs, kid, h, 
 
 @njit(cache=True, parallel=True)
 def acceleration_adjoint(x, y, pterm, mass, offsets, nbrs, fpair, L, active, ax, ay):
-    """Momentum rate adjoint to the corrected continuity [S15]-[S16]:
+    """Momentum rate adjoint to the corrected continuity [E15]-[E16]:
     ``a_i = -sum_j m_j (p'_i/rho_i^2 L_i + p'_j/rho_j^2 L_j) grad_i W_ij`` (pterm = p'/rho^2).
 
-    The symmetric form [S8] with corrected kernel gradients (Bonet & Lok 1999): pair forces
-    stay antisymmetric, so momentum is conserved, and the pair (this, [S15]) is a discrete
+    The symmetric form [E8] with corrected kernel gradients (Bonet & Lok 1999): pair forces
+    stay antisymmetric, so momentum is conserved, and the pair (this, [E15]) is a discrete
     adjoint pair, so the acoustic energy is conserved. Only the particles in ``active``.
     """
     for a in prange(active.size):
@@ -145,9 +145,9 @@ def acceleration_adjoint(x, y, pterm, mass, offsets, nbrs, fpair, L, active, ax,
 @njit(cache=True, parallel=True)
 def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, fpair, rho0, form_rho, L, g, nu,
                     active, out):
-    """[S16] ``d rho'_i/dt = -rho_i|rho0 div u_i + D_i`` with the corrected divergence [S15]
+    """[E16] ``d rho'_i/dt = -rho_i|rho0 div u_i + D_i`` with the corrected divergence [E15]
     ``div u_i = tr(L_i sum_j V_j (u_j - u_i) (x) grad_i W_ij)``; with ``L_i = I`` this is the
-    standard [S6]/[S7]. Only the particles in ``active``.
+    standard [E6]/[E7]. Only the particles in ``active``.
 
     ``D_i = -2 nu sum_j V_j F_ij (rho'_j - rho'_i - (g_i + g_j).(x_j - x_i)/2)`` is the density
     diffusion of delta-SPH (Antuono et al. 2010) with the gradients ``g`` (n, 2): it vanishes for
@@ -177,10 +177,10 @@ def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, fpair, rho0, form_rho, 
 @njit(cache=True, parallel=True)
 def continuity_adjoint(x, y, u, v, rho, vol, offsets, nbrs, fpair, rho0, form_rho, L, active,
                        out):
-    """Continuity rate adjoint to the corrected gradient [S14]:
+    """Continuity rate adjoint to the corrected gradient [E14]:
     ``d rho'_i/dt = -rho_i|rho0 sum_j V_j (L_i u_i + L_j u_j) . grad_i W_ij``.
 
-    ``<u, G p> = -<D u, p>`` in the volume-weighted inner product for this D and [S14]'s G, for
+    ``<u, G p> = -<D u, p>`` in the volume-weighted inner product for this D and [E14]'s G, for
     any L, so the acoustic energy is conserved. Only the particles in ``active``."""
     for a in prange(active.size):
         i = active[a]

@@ -1,4 +1,4 @@
-"""SPH smoothing kernels in 2D: value, radial derivative, support [S5].
+"""SPH smoothing kernels in 2D: value, radial derivative, support [E5].
 
 Each kernel is a small unit (as PySPH's ``kernels.py``): a normalisation, a shape in
 ``q = r/h`` and its derivative. The numba functions dispatch on an integer id so that the
@@ -34,7 +34,7 @@ class Kernel:
 
 
 KERNELS: dict[str, Kernel] = {k.name: k for k in (
-    Kernel("cubic", CUBIC, 2.0, "cubic spline, Monaghan & Lattanzio 1985 [S5]"),
+    Kernel("cubic", CUBIC, 2.0, "cubic spline, Monaghan & Lattanzio 1985 [E5]"),
     Kernel("wendland", WENDLAND_C2, 2.0, "Wendland C2 (Wendland 1995), support 2h"),
 )}
 

@@ -1,4 +1,4 @@
-"""O(N) neighbour search: cell-linked list -> CSR (Verlet) list with a skin [S11].
+"""O(N) neighbour search: cell-linked list -> CSR (Verlet) list with a skin [E11].
 
 The list holds, for every particle, all others within ``radius = support*h + skin`` at build
 time. It stays valid while no particle has moved more than ``skin/2`` since (two particles then
@@ -87,7 +87,7 @@ def build_csr(x: np.ndarray, y: np.ndarray, radius: float) -> tuple[np.ndarray, 
 
 @njit(cache=True, parallel=True)
 def max_displacement(x, y, x0, y0) -> float:
-    """Largest |x - x0| over the particles (the list-validity test of [S11])."""
+    """Largest |x - x0| over the particles (the list-validity test of [E11])."""
     best = 0.0
     for i in prange(x.size):
         best = max(best, (x[i] - x0[i]) ** 2 + (y[i] - y0[i]) ** 2)

@@ -1,4 +1,4 @@
-"""Numba kernels of standard SPH for linear acoustics [S6]-[S10].
+"""Numba kernels of standard SPH for linear acoustics [E6]-[E10].
 
 Gather form over a CSR list: each particle i sums over its own neighbours, so the parallel
 loop has no write conflicts (each pair is evaluated once from each side).
@@ -12,7 +12,7 @@ from .kernels import fill_f
 
 @njit(cache=True, parallel=True)
 def particle_terms(rho, mass, rho0, c2, vol, pterm):
-    """Per-particle factors of the pair sums: ``V_j = m_j / rho_j``, ``p'_j / rho_j^2`` [S8]-[S9]."""
+    """Per-particle factors of the pair sums: ``V_j = m_j / rho_j``, ``p'_j / rho_j^2`` [E8]-[E9]."""
     for j in prange(rho.size):
         r = rho0 + rho[j]
         vol[j] = mass[j] / r
@@ -21,11 +21,11 @@ def particle_terms(rho, mass, rho0, c2, vol, pterm):
 
 @njit(cache=True, parallel=True)
 def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, f, rho0, form_rho, active, out):
-    """[S6] (form_rho) or [S7]: ``d rho'_i/dt = rho_i|rho0 * sum_j V_j u_ij . grad_i W_ij``,
+    """[E6] (form_rho) or [E7]: ``d rho'_i/dt = rho_i|rho0 * sum_j V_j u_ij . grad_i W_ij``,
     for the particles i listed in ``active`` (others' rates are overwritten by boundaries).
 
     ``f`` holds ``F_ij`` per list entry, stored by the last :func:`acceleration` at these same
-    positions (in the leap-frog [S10] the momentum pass of step n and the continuity pass of
+    positions (in the leap-frog [E10] the momentum pass of step n and the continuity pass of
     step n+1 see the same x^{n+1}), so the kernel is evaluated once per pair and step."""
     for a in prange(active.size):
         i = active[a]
@@ -41,7 +41,7 @@ def continuity_rate(x, y, u, v, rho, vol, offsets, nbrs, f, rho0, form_rho, acti
 @njit(cache=True, inline="always")
 def momentum_sum(x, y, xi, yi, pi_, pterm, mass, nbrs, k0, k1, f):
     """``sum_j m_j (p'_i/rho_i^2 + p'_j/rho_j^2) F_ij x_ij`` over the entries k0..k1 of one
-    particle, ``f[k] = F_ij`` already stored: (sx, sy), [S8] being ``a_i = -(sx, sy)``."""
+    particle, ``f[k] = F_ij`` already stored: (sx, sy), [E8] being ``a_i = -(sx, sy)``."""
     sx = 0.0
     sy = 0.0
     for k in range(k0, k1):
@@ -55,7 +55,7 @@ def momentum_sum(x, y, xi, yi, pi_, pterm, mass, nbrs, k0, k1, f):
 
 @njit(cache=True, parallel=True)
 def acceleration(x, y, pterm, mass, offsets, nbrs, kid, h, active, f, ax, ay):
-    """[S8]: ``a_i = -sum_j m_j (p'_i/rho_i^2 + p'_j/rho_j^2) grad_i W_ij`` (pterm = p'/rho^2),
+    """[E8]: ``a_i = -sum_j m_j (p'_i/rho_i^2 + p'_j/rho_j^2) grad_i W_ij`` (pterm = p'/rho^2),
     for the particles i listed in ``active``; stores ``f[k] = F_ij`` for :func:`continuity_rate`."""
     for a in prange(active.size):
         i = active[a]
@@ -76,7 +76,7 @@ def kick(u, v, ax, ay, dt):
 
 @njit(cache=True, parallel=True)
 def drift(x, y, rho, u, v, drho, dt):
-    """[S10] first half of a step: ``rho' += dt D``, ``x += dt u``."""
+    """[E10] first half of a step: ``rho' += dt D``, ``x += dt u``."""
     for i in prange(x.size):
         rho[i] += dt * drho[i]
         x[i] += dt * u[i]

@@ -1,6 +1,6 @@
-"""Standard SPH for linear acoustics [S4]-[S12] behind the Method interface.
+"""Standard SPH for linear acoustics [E4]-[E12] behind the Method interface.
 
-The Python class owns set-up, boundaries and the leap-frog loop [S10]; the arithmetic is in
+The Python class owns set-up, boundaries and the leap-frog loop [E10]; the arithmetic is in
 numba (:mod:`methods.sph.ops`). Corrective SPH reuses all of it and overrides the two rates.
 """
 from __future__ import annotations
@@ -32,9 +32,9 @@ class SPHOptions(MethodOptions):
 
 
 class ParticleBoundary:
-    """The problem's declarative boundary realised on particles (SPEC §6).
+    """The problem's declarative boundary realised on particles (docs/problems-and-methods.md).
 
-    Classified on the regular lattice (driven and copied particles stay regular [S23]):
+    Classified on the regular lattice (driven and copied particles stay regular [E23]):
     driven: particles with ``x <= driven_x_max`` (fields set from the exact solution);
     ghosts: copied side particles beyond the copy rows; movable: all others.
     After :meth:`pair_ghosts`, ghost ``dst[k]`` copies the fields of ``src[k]``: on the regular
@@ -87,16 +87,16 @@ class ParticleBoundary:
 
 
 class SPH(Method):
-    """Standard SPH: continuity [S6]/[S7], symmetric momentum [S8], leap-frog [S10].
+    """Standard SPH: continuity [E6]/[E7], symmetric momentum [E8], leap-frog [E10].
 
-    Truncated edges are free surfaces (no treatment); particles move with the flow [S4].
+    Truncated edges are free surfaces (no treatment); particles move with the flow [E4].
     """
 
     name = "sph"
     layouts = ("regular", "perturbed")
     Options = SPHOptions
     style = {"color": "C0", "marker": "o"}
-    #: skin of the neighbour list in units of dx [S11]
+    #: skin of the neighbour list in units of dx [E11]
     skin_factor = 0.05
     #: float64 arrays per particle at the run's peak (fields, rates, set-up temporaries)
     arrays_per_point = 14
@@ -114,7 +114,7 @@ class SPH(Method):
     @classmethod
     def lattice_gradient_symbol(cls, kx, ky, disc: Discretisation) -> np.ndarray:
         """``K(k) = -sum_s dx^2 sin(k.s) F(|s|) s`` over the lattice vectors s in the support:
-        the symbol of both [S6] and [S8] linearised on the regular lattice (there
+        the symbol of both [E6] and [E8] linearised on the regular lattice (there
         ``sum_s grad W = 0``, so sum and difference forms agree). ``K -> M k`` as ``k -> 0``."""
         kern = get_kernel(cls.Options.from_mapping(dict(disc.options)).kernel)
         n = int(np.ceil(kern.support * disc.h / disc.dx))
@@ -162,7 +162,7 @@ class SPH(Method):
         with timed(self.timings, "neighbour"):
             self.nl = NeighbourList(x, y, self.kernel.support * d.h, self.skin_factor * d.dx)
         self._on_rebuild()
-        # [S10] Euler half step: u^{1/2} = u^0 + dt/2 a(rho'^0, x^0)
+        # [E10] Euler half step: u^{1/2} = u^0 + dt/2 a(rho'^0, x^0)
         self._acceleration()
         sph_ops.kick(self.u, self.v, self.ax, self.ay, 0.5 * d.dt)
         self._impose_velocity(0.5 * d.dt)
@@ -178,7 +178,7 @@ class SPH(Method):
 
     # -- the two rates: the physics a subclass may replace ---------------------------------
     def _continuity(self) -> None:
-        """drho = D(u, x) [S6]/[S7]; uses vol and F_ij from the last :meth:`_acceleration`
+        """drho = D(u, x) [E6]/[E7]; uses vol and F_ij from the last :meth:`_acceleration`
         (same rho', same positions)."""
         med = self.problem.medium
         sph_ops.continuity_rate(self.x, self.y, self.u, self.v, self.rho, self.vol,
@@ -186,7 +186,7 @@ class SPH(Method):
                                 self.opts.continuity == "rho", self._active, self.drho)
 
     def _acceleration(self) -> None:
-        """(ax, ay) = a(rho', x) [S8]; refreshes the per-particle terms for rho' and F_ij."""
+        """(ax, ay) = a(rho', x) [E8]; refreshes the per-particle terms for rho' and F_ij."""
         d, med = self.disc, self.problem.medium
         sph_ops.particle_terms(self.rho, self.mass, med.rho0, med.c0**2, self.vol, self.pterm)
         sph_ops.acceleration(self.x, self.y, self.pterm, self.mass, self.nl.offsets, self.nl.nbrs,
@@ -213,7 +213,7 @@ class SPH(Method):
     # -- time stepping --------------------------------------------------------------------
     def _step(self) -> None:
         """rho'^{n+1} = rho'^n + dt D(u^{n+1/2}, x^n); x^{n+1} = x^n + dt u^{n+1/2};
-        u^{n+3/2} = u^{n+1/2} + dt a(rho'^{n+1}, x^{n+1})  [S10]."""
+        u^{n+3/2} = u^{n+1/2} + dt a(rho'^{n+1}, x^{n+1})  [E10]."""
         dt = self.disc.dt
         self._continuity()
         sph_ops.drift(self.x, self.y, self.rho, self.u, self.v, self.drho, dt)
@@ -241,7 +241,7 @@ class SPH(Method):
         self.info["neighbour_builds"] = self.nl.builds
 
     def fields(self) -> Fields:
-        """Fields at t_n with synchronised velocities ``u^n = u^{n+1/2} - dt/2 a^n`` [S10]."""
+        """Fields at t_n with synchronised velocities ``u^n = u^{n+1/2} - dt/2 a^n`` [E10]."""
         dt, c0 = self.disc.dt, self.problem.medium.c0
         tn = self.step * dt
         u = self.u - 0.5 * dt * self.ax
@@ -254,7 +254,7 @@ class SPH(Method):
 
     def energy(self) -> float:
         """Acoustic energy ``sum V_i (p'_i^2/(2 rho0 c0^2) + rho0 |u_i|^2/2)`` at t_n
-        (synchronised velocities), what the adjoint pair [S6]/[S8] conserves up to O(dt^2)."""
+        (synchronised velocities), what the adjoint pair [E6]/[E8] conserves up to O(dt^2)."""
         med = self.problem.medium
         f = self.fields()
         vol = self.mass / (med.rho0 + self.rho)
@@ -262,5 +262,5 @@ class SPH(Method):
                                    + 0.5 * med.rho0 * (f.u.values**2 + f.v.values**2))))
 
     def momentum(self) -> np.ndarray:
-        """Total momentum ``sum m_i u_i`` at the half step (what [S8] conserves exactly)."""
+        """Total momentum ``sum m_i u_i`` at the half step (what [E8] conserves exactly)."""
         return np.array([np.sum(self.mass * self.u), np.sum(self.mass * self.v)])

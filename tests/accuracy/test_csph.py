@@ -1,4 +1,4 @@
-"""Corrective SPH [S13]-[S16]: exact linear operators, stability, conservation, accuracy."""
+"""Corrective SPH [E13]-[E16]: exact linear operators, stability, conservation, accuracy."""
 import numpy as np
 import pytest
 
@@ -13,8 +13,8 @@ from problems import Domain, GaussianPulse
 
 
 def linear_operators(delta, seed=0, kernel="cubic", h_ratio=1.44):
-    """[S14] gradient of p' = a + g.x and [S15] divergence of u = b + G x on a square patch
-    with free edges and corners; standard SPH's [S8]/[S6] on the same particles."""
+    """[E14] gradient of p' = a + g.x and [E15] divergence of u = b + G x on a square patch
+    with free edges and corners; standard SPH's [E8]/[E6] on the same particles."""
     dx, rho0, c2 = 0.1, 1.2, 2.0
     h = h_ratio * dx
     x, y = regular_lattice(Domain(0, 2, 0, 2), dx)

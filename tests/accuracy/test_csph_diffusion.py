@@ -5,9 +5,9 @@ The documented term (delta-SPH, Antuono et al. 2010) is
     D_i = 2 delta h c0 sum_j V_j |F_ij| (rho'_j - rho'_i - (g_i + g_j).(x_j - x_i)/2)
 
 with ``V_j = m_j / (rho0 + rho'_j)``, ``F_ij = (dW/dr)/r`` (``grad_i W_ij = F_ij (x_i - x_j)``,
-F < 0 inside the support), ``g`` the corrected gradients [S14] of rho'
+F < 0 inside the support), ``g`` the corrected gradients [E14] of rho'
 ``g_i = M_i^{-1} sum_j V_j (rho'_j - rho'_i) grad_i W_ij``,
-``M_i = sum_j V_j grad_i W_ij (x) (x_j - x_i)`` [S13], and delta = 0.1 by default.
+``M_i = sum_j V_j grad_i W_ij (x) (x_j - x_i)`` [E13], and delta = 0.1 by default.
 
 With u = v = 0 the continuity rate of the solver is D alone. Two checks:
 
@@ -52,7 +52,7 @@ K_VEC = 2 * np.pi / (7 * DX) * np.array([math.cos(math.pi / 6), math.sin(math.pi
 def solver_rate(rho, diffusion=None):
     """The csph (consistent) continuity rate with u = v = 0 for density rho'(x, y) on the
     regular lattice of a 3.6 m square, and the solver. ``_acceleration`` computes V, L and the
-    corrected gradients g, which ``_continuity`` uses (the order of a step [S10])."""
+    corrected gradients g, which ``_continuity`` uses (the order of a step [E10])."""
     g = GaussianPulse(half_width=1.8, c0=340.0, rho0=1.2)
     opts = {} if diffusion is None else {"diffusion": diffusion}
     m = get_method("csph")(g, resolve_discretisation(g, dx=DX, h_ratio=H_RATIO, **opts))

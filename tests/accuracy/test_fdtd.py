@@ -1,4 +1,4 @@
-"""Yee FDTD [S17]-[S19] against exact solutions."""
+"""Yee FDTD [E17]-[E19] against exact solutions."""
 import math
 
 import numpy as np
@@ -66,7 +66,7 @@ def test_symmetric_pulse_stays_symmetric():
 
 def yee_phase_error_prediction(pw: PlaneWave, dx: float, dt: float, x: np.ndarray, t: float) -> float:
     """RMS of sin(wt - kx) - sin(wt - k_num x) over the points: the pressure error a pure
-    phase lag gives. Along the x-axis the Yee relation [S17]-[S18] reduces to the 1D one,
+    phase lag gives. Along the x-axis the Yee relation [E17]-[E18] reduces to the 1D one,
     ``sin(w dt/2) / (c0 dt) = sin(k_num dx/2) / dx``, and the driven region fixes the phase at x = 0."""
     C = pw.c0 * dt / dx
     k_num = 2 / dx * np.arcsin(np.sin(pw.omega * dt / 2) / C)
@@ -88,13 +88,13 @@ def test_plane_wave_error_is_yee_dispersion():
 
 
 def yee_lattice_prediction(g: GaussianPulse, dx: float, dt: float, n: int) -> np.ndarray:
-    """p' of the Yee scheme [S17]-[S18] after n steps from the solver's initial data (exact p'
+    """p' of the Yee scheme [E17]-[E18] after n steps from the solver's initial data (exact p'
     at t = 0 on the cell centres, exact u, v at -dt/2 on the faces), on the unbounded lattice,
     mode by mode: the field (zero-padded to N >= 2 nx cells, a periodic box twice the domain)
     goes to discrete Fourier space, where one step is
     ``u^{n+1/2} = u^{n-1/2} - cu (1 - e^{-i phi}) p^n``,
     ``p^{n+1} = p^n - cp (e^{i phi} - 1) . u^{n+1/2}``
-    with ``cu = dt/(rho0 dx)``, ``cp = rho0 c0^2 dt/dx`` ([S17]-[S18]); eliminating u,
+    with ``cu = dt/(rho0 dx)``, ``cp = rho0 c0^2 dt/dx`` ([E17]-[E18]); eliminating u,
     ``p^{n+1} - 2 cos(theta) p^n + p^{n-1} = 0`` with theta = omega dt from Yee's dispersion
     relation ``sin(omega dt/2) = c0 |K| dt / 2`` (:func:`omega_numerical`), so
     ``p^n = p^0 cos(n theta) + (p^1 - p^0 cos theta) sin(n theta)/sin(theta)`` and

@@ -1,4 +1,4 @@
-"""Exact solution of the Gaussian pulse [S21]-[S22]."""
+"""Exact solution of the Gaussian pulse [E21]-[E22]."""
 import math
 
 import numpy as np
@@ -59,7 +59,7 @@ def _d(f, z, h):
 
 
 def test_pde_residuals(pulse):
-    """[S1]-[S3] by finite differences: residuals tiny against the size of their terms.
+    """[E1]-[E3] by finite differences: residuals tiny against the size of their terms.
 
     With steps ht = 1e-6 s, hr = 1e-3 m the truncation is ~(c0 xi ht)^4/30 ~ 1e-12 relative
     (xi up to ~3/m carries the pulse), and the round-off of the ~1e-14 interpolated values over
@@ -93,7 +93,7 @@ def test_radial_symmetry_and_direction(pulse):
 
 
 def _direct(pulse, r, t, chunk=400):
-    """[S22] at radii r by composite 20-point Gauss-Legendre quadrature, independent of the
+    """[E22] at radii r by composite 20-point Gauss-Legendre quadrature, independent of the
     table's rule: two panels per period of the fastest oscillation (of
     ``cos(c0 xi t) J0(xi r)``, xi-frequency r + c0 t), half the table's panel width, cut at
     ``xi = sqrt(160 alpha)`` (integrand below exp(-40)). Its error is far below round-off;
@@ -120,7 +120,7 @@ def test_tabulated_solution_within_interpolation_bound(pulse):
     """1e6 random points over the domain at one new time (the table build and the vectorised
     quintic Hermite interpolation the solvers use; its speed is tests/perf's
     test_gaussian_exact): the class docstring's bound ``h^6 max|f^(6)| / 46080 < 1e-13 A`` for
-    the interpolation holds against direct quadrature of [S22] at 2000 of the points, and
+    the interpolation holds against direct quadrature of [E22] at 2000 of the points, and
     the fields have the structure of the solution at all of them (radial velocity,
     rho' = p'/c0^2). Tolerance: the bound, 1e-13 A (and 1e-13 A/(rho0 c0) for the velocity),
     the direct sums' round-off being ~1e-15 A."""

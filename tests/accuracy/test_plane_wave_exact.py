@@ -1,4 +1,4 @@
-"""Exact plane wave [S20] satisfies [S1]-[S3] away from its front."""
+"""Exact plane wave [E20] satisfies [E1]-[E3] away from its front."""
 import numpy as np
 
 from problems import PlaneWave

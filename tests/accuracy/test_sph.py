@@ -1,4 +1,4 @@
-"""Standard SPH [S5]-[S10]: operator consistency, conservation, symmetry, convergence."""
+"""Standard SPH [E5]-[E10]: operator consistency, conservation, symmetry, convergence."""
 import numpy as np
 import pytest
 from scipy.integrate import quad
@@ -41,7 +41,7 @@ def lattice_sum_error(kernel: str, h_ratio: float, n_max: int = 40) -> float:
 
 
 def operators_on_linear_fields(kernel, h_ratio, delta=0.0, seed=0):
-    """SPH gradient (from the momentum rate [S8]) and divergence (continuity [S6]) of
+    """SPH gradient (from the momentum rate [E8]) and divergence (continuity [E6]) of
     p' = g.x and u = G x, on interior particles; returns relative errors and the prediction."""
     dx, rho0, c0 = 1.0, 1.0, 1.0
     h = h_ratio * dx
@@ -110,8 +110,8 @@ def pair_moments(x, y, h, kernel="cubic", vol=None):
 @pytest.mark.parametrize("delta", [0.05, 0.10])
 def test_linear_field_error_on_perturbed_layouts_is_the_moment_error(delta):
     """Standard SPH on a perturbed layout, p' = g.x and u = G x (dx = 1, V_j = 1): linearising
-    [S8] (``p'/rho^2 = p'`` to O(eps)), the momentum rate gives ``M_i g + 2 (g.x_i) Gamma_i``
-    and [S6] (a difference form) ``tr(M_i G)``, with the moments ``M_i``, ``Gamma_i`` of
+    [E8] (``p'/rho^2 = p'`` to O(eps)), the momentum rate gives ``M_i g + 2 (g.x_i) Gamma_i``
+    and [E6] (a difference form) ``tr(M_i G)``, with the moments ``M_i``, ``Gamma_i`` of
     :func:`pair_moments`. On the lattice ``M = (1 + e) I`` and ``Gamma = 0``; off it,
     ``Gamma_i != 0`` is the lost zeroth-order consistency (an error growing with |p'_i|, so
     with the distance from the origin here) and ``M_i - I`` the first-order one.
@@ -167,10 +167,10 @@ def test_momentum_conserved_and_symmetry_kept():
 
 
 def sph_lattice_prediction(g: GaussianPulse, disc, n: int) -> np.ndarray:
-    """p' of standard SPH after n leap-frog steps [S10] from the pulse at rest, linearised on
+    """p' of standard SPH after n leap-frog steps [E10] from the pulse at rest, linearised on
     the regular lattice (unbounded: the domain's lattice, periodic in a box 1.25 times as
     wide, so that no image of the pulse reaches the domain by 10 ms), mode by mode: with the
-    symbol K of [S6]/[S8], ``d rho'/dt = -i rho0 K.u``, ``du/dt = -i c0^2 K rho'/rho0``, the
+    symbol K of [E6]/[E8], ``d rho'/dt = -i rho0 K.u``, ``du/dt = -i c0^2 K rho'/rho0``, the
     half kick ``u^{1/2} = u^0 + dt/2 a^0`` from u^0 = 0 gives ``rho'^1 = rho'^0 cos(theta)``
     and the recurrence ``rho'^{n+1} - 2 cos(theta) rho'^n + rho'^{n-1} = 0``, so
     ``p'^n = p'^0 cos(n theta)`` with theta = omega dt of the dispersion relation
@@ -194,7 +194,7 @@ def test_gaussian_error_is_the_lattice_dispersion():
     eps_pre ~ 1e-2), and the error falls with dx as predicted.
 
     What is left between the two is what the linearisation drops: rho'/rho0 = A/(rho0 c0^2)
-    = 9e-6 (the rho_i of [S6], p'/rho^2 and V = m/rho of [S8]) and the particle
+    = 9e-6 (the rho_i of [E6], p'/rho^2 and V = m/rho of [E8]) and the particle
     displacements, ~A b/(rho0 c0^2) = 4e-6 m = 1e-5 h, each moving p' by O(1e-5) A (measured
     6e-6 A at dx 0.24, 4e-6 A at dx 0.12); the free edges, 4.6 m ahead of the front, see only
     the pulse's Gaussian tail (where they are 2 m ahead they put 1e-3 A into the edge rows).
@@ -224,7 +224,7 @@ def test_gaussian_error_is_the_lattice_dispersion():
 
 
 def test_plane_wave_velocity_and_density_errors_follow_pressure():
-    """[S24]: for a plane wave eps_vel ~ eps_rho ~ (A/(rho0 c0^2)) eps_pre, and eps_pre is the
+    """[E24]: for a plane wave eps_vel ~ eps_rho ~ (A/(rho0 c0^2)) eps_pre, and eps_pre is the
     phase-lag prediction of the dispersion relation (dx 0.05, h 0.10, C 0.35, 45 ms)."""
     pw = PlaneWave()
     disc = resolve_discretisation(pw, dx=0.05, h=0.10, cfl=0.35)
@@ -265,9 +265,9 @@ def test_perturbed_layout_depends_only_on_seed():
 
 
 def test_rho0_continuity_form_differs_by_the_density_factor():
-    """[S6] ``d rho'_i/dt = rho_i sum_j V_j u_ij . grad_i W_ij`` against [S7], the same with
+    """[E6] ``d rho'_i/dt = rho_i sum_j V_j u_ij . grad_i W_ij`` against [E7], the same with
     rho0: at every particle the ratio of the two rates is (rho0 + rho'_i)/rho0 exactly, and
-    [S7] is the independent numpy sum. Large rho' (20 % of rho0) makes the factor range over
+    [E7] is the independent numpy sum. Large rho' (20 % of rho0) makes the factor range over
     0.8 ... 1.2: swapped forms give its inverse. Tolerance: the rates are the same sum times
     one factor, so only one rounding separates them (1e-14); the numpy sum is the same
     ~30 terms in another order (1e-12 of the largest rate)."""
@@ -280,7 +280,7 @@ def test_rho0_continuity_form_differs_by_the_density_factor():
         m.rho[:] = 0.2 * rho0 * np.cos(kx * m.x + ky * m.y)
         m.u[:] = np.sin(kx * m.x - 0.3) * np.cos(ky * m.y)
         m.v[:] = np.cos(0.5 * kx * m.x) * np.sin(ky * m.y + 0.2)
-        m._acceleration()  # V_j = m_j / rho_j for this rho' (the order of a step [S10])
+        m._acceleration()  # V_j = m_j / rho_j for this rho' (the order of a step [E10])
         m._continuity()
         rates[form] = (m.x.copy(), m.y.copy(), m.rho.copy(), m.u.copy(), m.v.copy(),
                        m.drho.copy(), m.disc.h)
@@ -290,7 +290,7 @@ def test_rho0_continuity_form_differs_by_the_density_factor():
     factor = (rho0 + rho) / rho0
     assert np.max(np.abs(d_rho - factor * d_rho0)) <= 1e-14 * np.max(np.abs(d_rho))
     assert np.ptp(factor) > 0.35  # the factor is far from 1 here
-    # [S7] from scratch: rho0 sum_j V_j (u_i - u_j) . grad_i W_ij, V_j = m_j/(rho0 + rho'_j)
+    # [E7] from scratch: rho0 sum_j V_j (u_i - u_j) . grad_i W_ij, V_j = m_j/(rho0 + rho'_j)
     vol = rho0 * 0.1**2 / (rho0 + rho)
     _, _, (i, j, c, xij, yij) = pair_moments(x, y, h, vol=vol)
     s7 = rho0 * np.bincount(i, weights=c * ((u[i] - u[j]) * xij + (v[i] - v[j]) * yij),

@@ -1,4 +1,4 @@
-"""The L27 design and its ANOVA computed by hand from SPEC §8, in exact rational arithmetic.
+"""The L27 design and its ANOVA computed by hand from [E27] (docs/equations.md), in exact rational arithmetic.
 
 Independent of :mod:`harness.analysis.design` (no import from it): the orthogonal array from
 the (alpha, beta, gamma) table, ``CF = (sum Y)^2 / 27``, ``SS_k = sum_l K_kl^2 / 9 - CF``, the
@@ -38,7 +38,7 @@ def anova(y) -> dict[str, dict]:
           for k in COEFFS}
     mean = sum(y) / 27
     ss_t = sum((v - mean) ** 2 for v in y)
-    assert sum(ss.values()) == ss_t  # SPEC §8: the 13 columns' SS add up to the total, exactly
+    assert sum(ss.values()) == ss_t  # [E27]: the 13 columns' SS add up to the total, exactly
     rows = {src: {"sum_sq": sum(ss[k] for k in cols), "dof": 2 * len(cols)}
             for src, cols in SOURCES.items()}
     ms_err = rows["Error"]["sum_sq"] / 8

@@ -19,9 +19,9 @@ REQUIRED = ["problem", "method", "layout", "delta", "seed", "dx", "h", "dt", "cf
 
 
 def _yee_reference(times):
-    """The default Gaussian fdtd run (dx 0.12, C 0.1) done in numpy [S17]-[S19]: cell centres
+    """The default Gaussian fdtd run (dx 0.12, C 0.1) done in numpy [E17]-[E19]: cell centres
     on the lattice i*dx of [-16, 16]^2, u, v on faces from the exact solution at -dt/2, rigid
-    outer faces; eps_pre and eps_vel [S24] at the step nearest each time."""
+    outer faces; eps_pre and eps_vel [E24] at the step nearest each time."""
     g = GaussianPulse()
     dx = 0.12
     dt = 0.1 * dx / g.c0
@@ -114,7 +114,7 @@ def test_console_script_lists():
     assert lines[0] == "problems:" and "methods:" in lines
     cut = lines.index("methods:")
     problems = [ln.split()[0] for ln in lines[1:cut]]
-    methods = {ln.split()[0]: ln for ln in lines[cut + 1:]}
+    methods = {ln.split()[0]: ln for ln in lines[cut + 1:] if ln.startswith("  ")}
     assert problems == list(PROBLEMS) and {"gaussian", "plane-wave"} <= set(problems)
     assert list(methods) == list(METHODS) and {"sph", "csph", "fdtd"} <= set(methods)
     for name, cls in METHODS.items():

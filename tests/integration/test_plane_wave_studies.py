@@ -29,10 +29,10 @@ def run(store, name: str):
 
 
 def test_taguchi_quick(store):
-    """taguchi --quick: run r of the L27 table is at the SPEC §8 levels (a, b, c) = (r // 9,
+    """taguchi --quick: run r of the L27 table is at the levels of [E27] (a, b, c) = (r // 9,
     (r // 3) % 3, r % 3) of its factors, and two runs redone here directly (sph on the quick
-    plane wave, errors [S24]) give its eps values (rel 1e-9); each ANOVA table equals the
-    SPEC §8 ANOVA done by hand in exact arithmetic, and the AxB table holds the mean eps_pre of
+    plane wave, errors [E24]) give its eps values (rel 1e-9); each ANOVA table equals the
+    ANOVA of [E27] done by hand in exact arithmetic, and the AxB table holds the mean eps_pre of
     the 3 runs of each (dx, h) cell, with the optimum the smallest (so a 1 % error anywhere
     in the chain from run to table fails)."""
     out = run(store, "taguchi")

@@ -107,7 +107,7 @@ def test_anova_never_tracebacks(rows, column, junk, scale, tmp_path_factory, cap
 
 def test_anova_on_the_fixture_and_on_bad_files(tmp_path, capsys):
     """`harness anova` on the published eps_pre values (no --scale): every number of the
-    written anova.csv equals the SPEC §8 ANOVA done by hand in exact arithmetic
+    written anova.csv equals the ANOVA of [E27] done by hand in exact arithmetic
     (:mod:`.spec_anova`), to the 10 digits it is written with, so a 1 % error in any sum of
     squares, dof, F, p or percentage fails; the printed table names each source and the
     significant ones. A missing column is refused, naming the columns, and writes nothing."""

@@ -29,6 +29,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 RES = ROOT / "results"
 README, RESULTS = "README.md", "results/README.md"
+USAGE, CSPH_DOC, PM_DOC = "docs/usage.md", "docs/csph.md", "docs/problems-and-methods.md"
 
 
 @lru_cache(maxsize=None)
@@ -201,49 +202,54 @@ def _perturbation_ratios() -> tuple[float, ...]:
 
 #: (document, template, values): ``template.format(*values())`` must occur in the document
 DERIVED = [
-    # README: the headline bullets
-    (README, "at 0.04 s its 10 % error is {:.3f}x its regular one at dx 0.12 and {:.3f}x at dx "
+    # README: the findings table and the figure's caption
+    (README, "its 10 % perturbed error is {:.3f}x its regular one at dx 0.12 (sph: {:.3f}x)",
+     lambda: (_perturbation_ratios()[0], _perturbation_ratios()[2])),
+    (README, "SPH right-hand side {:.2f}x faster than PySPH's compiled group on the same "
+             "particles; FDTD {:.2f}x Devito",
+     lambda: (bench("sph_rhs_vs_pysph_ratio"), bench("fdtd_vs_devito_ratio"))),
+    (README, "steps in {:.2f} s (published: 14 s)", lambda: (bench("plane_wave_published_case_s"),)),
+    # results/README: the findings bullets (moved from the README)
+    (RESULTS, "at 0.04 s its 10 % error is {:.3f}x its regular one at dx 0.12 and {:.3f}x at dx "
              "0.06 (sph {:.3f}x and {:.3f}x;",
      _perturbation_ratios),
-    (README, "beats sph by {:.0f} % at dx 0.12 and {:.2f}x at dx 0.06",
+    (RESULTS, "beats sph by {:.0f} % at dx 0.12 and {:.2f}x at dx 0.06",
      lambda: (100 * (1 - t9("csph", 0.04, 0.12, "10%") / t9("sph", 0.04, 0.12, "10%")),
               t9("sph", 0.04, 0.06, "10%") / t9("csph", 0.04, 0.06, "10%"))),
-    (README, "csph {:.2f}-{:.2f}x sph's step time",
+    (RESULTS, "csph {:.2f}-{:.2f}x sph's step time",
      lambda: (bench("csph_cost", "regular", "consistent_over_sph"),
               bench("csph_cost", "perturbed", "consistent_over_sph"))),
-    (README, "the SPH right-hand side {}\n  directed pair-visits/s at {} particles, {:.2f}x PySPH",
+    (RESULTS, "the SPH right-hand side {}\n  directed pair-visits/s at {} particles, {:.2f}x PySPH",
      lambda: (sci(bench("sph_pair_visits_per_s"), 2), bench("sph_particles"),
               bench("sph_rhs_vs_pysph_ratio"))),
-    (README, "{:.1f} % of the compute roofline, {:.2f}x on the 10 %",
+    (RESULTS, "{:.1f} % of the compute roofline, {:.2f}x on the 10 %",
      lambda: (100 * bench("sph_rhs_roofline_fraction"), bench("sph_perturbed_over_regular"))),
-    (README, "published plane-wave case steps in {:.2f} s (published: 14 s)",
+    (RESULTS, "published plane-wave case steps in {:.2f} s (published: 14 s)",
      lambda: (bench("plane_wave_published_case_s"),)),
-    (README, "{:.2f}x Devito 4.8.23's", lambda: (bench("fdtd_vs_devito_ratio"),)),
-    (README, "neighbour lists {:.2f}x faster than PySPH's",
+    (RESULTS, "{:.2f}x Devito 4.8.23's", lambda: (bench("fdtd_vs_devito_ratio"),)),
+    (RESULTS, "neighbour lists {:.2f}x faster than PySPH's",
      lambda: (bench("neighbour_build_vs_pysph_ratio"),)),
-    (README, "N^{:.2f}-{:.2f} from {} to {} points",
+    (RESULTS, "N^{:.2f}-{:.2f} from {} to {} points",
      lambda: (min(bench("scaling_exponent").values()), max(bench("scaling_exponent").values()),
               bench("scaling", "sph", "points")[0]["n_points"],
               bench("scaling", "sph", "points")[-1]["n_points"])),
-    (README, "{:.0f} bytes allocated per step",
+    (RESULTS, "{:.0f} bytes allocated per step",
      lambda: (max(bench("memory", m, "allocated_bytes_per_step") for m in ("sph", "csph", "fdtd")),)),
-    (README, "{:.1f} s with a warm numba cache, {:.1f} s with an empty one",
-     lambda: (bench("start", "warm_start_s"), bench("start", "cold_start_s"))),
-    (README, "peaks of {:.0f} B per point for sph and csph and {:.0f} for fdtd",
+    (USAGE, "peaks of {:.0f} B per point for sph and csph and {:.0f} for fdtd",
      lambda: (max(bench("memory", m, "peak_bytes_per_point") for m in ("sph", "csph")),
               bench("memory", "fdtd", "peak_bytes_per_point"))),
-    (README, "csph {:.2f} regular, {:.2f} at 10 %; sph {:.2f} and {:.2f}.",
+    (RESULTS, "csph {:.2f} regular, {:.2f} at 10 %; sph {:.2f} and {:.2f}.",
      lambda: (forms_order("csph (consistent)", "regular"), forms_order("csph (consistent)", "10%"),
               forms_order("sph", "regular"), forms_order("sph", "10%"))),
     # README: the corrective-SPH section (results/csph_forms, table9)
-    (README, "the energy of the edge band grows {:.1f} % per step at dx 0.24 on the regular "
+    (CSPH_DOC, "the energy of the edge band grows {:.1f} % per step at dx 0.24 on the regular "
              "lattice and the run diverges at step {:.0f}.",
      lambda: (100 * forms(EVERYWHERE, 0.24, "regular", "band_growth_per_step"),
               forms(EVERYWHERE, 0.24, "regular", "diverged_step"))),
-    (README, "the energy lost by 0.04 s is {:.1f} % at dx 0.12 and {:.1f} % at dx 0.24",
+    (CSPH_DOC, "the energy lost by 0.04 s is {:.1f} % at dx 0.12 and {:.1f} % at dx 0.24",
      lambda: (100 * (1 - forms("consistent", 0.12, "regular", "e_rel_0_04")),
               100 * (1 - forms("consistent", 0.24, "regular", "e_rel_0_04")))),
-    (README, "at 0.04 s on the 10 % layout {} on average at dx 0.12 and {} at dx 0.06",
+    (CSPH_DOC, "at 0.04 s on the 10 % layout {} on average at dx 0.12 and {} at dx 0.06",
      lambda: (sci(_t9_drift(0.12, 0.1, "mean"), 1), sci(_t9_drift(0.06, 0.1, "mean"), 1))),
     # results/README: csph_forms
     (RESULTS, "csph (consistent) {:.2f} regular and {:.2f} at 10 %; sph {:.2f} and {:.2f}",
@@ -323,7 +329,7 @@ DERIVED = [
      lambda: (_cfl().cfl.max(), _stability("sph", "cubic", 2.0), _cfl().eps_pre.iloc[0],
               _cfl().cfl.iloc[0], _cfl().eps_pre.iloc[-1], _cfl().cfl.iloc[-1],
               _cfl().eps_pre_ma4.dropna().iloc[0], _cfl().eps_pre_ma4.iloc[-1])),
-    (README, "above C = {:.3f}, the top of the sweep-cfl study's range", lambda: (_cfl().cfl.max(),)),
+    (USAGE, "above C = {:.3f}, the top of the sweep-cfl study's range", lambda: (_cfl().cfl.max(),)),
     (RESULTS, "asks for `--force` above C = {:.3f}", lambda: (_cfl().cfl.max(),)),
     # sweep-ratio
     (RESULTS, "({:.1f} particles per wavelength", lambda: (_ppw(),)),
@@ -388,18 +394,21 @@ def test_derived_number_matches_its_files(name, template, values):
 #: ``start`` and the end of ``end`` is in one of ``files`` (in any of ``scales``; a number
 #: followed by % also as a fraction), except the parameters and the derived numbers above
 TRACEABLE = [
-    (README, "| `gaussian` |", "test_gaussian_exact.py`) |", [], ["0.5", "1e-9"], (1,)),
-    (README, "- FDTD converges at order", "`results/convergence/orders.csv`);",
+    (README, "| finding | where |", "csph 14.7 s (dx 0.08: 6.44e-3) |",
+     ["convergence/orders.csv", "cost/accuracy_cost.csv", "validation/plane-wave.csv"],
+     ["0.02", "0.24", "0.12", "0.08"], (1,)),
+    (PM_DOC, "| `gaussian` |", "test_gaussian_exact.py`) |", [], ["0.5", "1e-9"], (1,)),
+    (RESULTS, "- FDTD converges at order", "`results/convergence/orders.csv`);",
      ["convergence/orders.csv"], ["0.24", "0.015"], (1,)),
-    (README, "Measured on the Gaussian pulse (h/dx 1.44,", "test_consistent_pair_needs_its_diffusion`).",
+    (CSPH_DOC, "Measured on the Gaussian pulse (h/dx 1.44,", "test_consistent_pair_needs_its_diffusion`).",
      ["csph_forms/summary.csv"], ["1.44"], (1,)),
-    (README, "delta = 0.1 is the literature's standard value", "`results/table9/runs.csv`).",
+    (CSPH_DOC, "delta = 0.1 is the literature's standard value", "`results/table9/runs.csv`).",
      ["csph_forms/summary.csv", "convergence/convergence.csv"], [], (1,)),
     (RESULTS, "| run | dx | layout | E/E0 at 0.03 s |", "| 0.9390 | 0.9223 | 0.9147 | 0.01473 |",
      ["csph_forms/summary.csv"], [], (1,)),
     (RESULTS, "The correction everywhere (edges included", "from `convergence/convergence.csv`).",
      ["csph_forms/summary.csv", "csph_forms/orders.csv"], [], (1,)),
-    (README, "- Speed (`harness bench`", "allocated per step.", ["bench/bench.json"],
+    (RESULTS, "- Speed (`harness bench`", "allocated per step.", ["bench/bench.json"],
      ["4.8.23"], (1,)),
     (RESULTS, "| eps_pre | eps_vel | eps_rho |", "| 5.524e-5 | 5.524e-5 | 5.524e-5 |",
      ["validation/plane-wave.csv"], [], (1, 50 / 340**2)),
@@ -534,7 +543,7 @@ README_ROWS = {"fdtd": ("fdtd", "regular"), "sph, regular": ("sph", "regular"),
 
 
 def test_readme_headline_table_is_table9():
-    rows = _table((ROOT / README).read_text(), "| eps_pre at 0.04 s, Gaussian")
+    rows = _table((ROOT / RESULTS).read_text(), "| eps_pre at 0.04 s, Gaussian")
     header, body = rows[0], rows[1:]
     assert "results/table9/table9.csv" in header[0]
     t = float(re.search(r"eps_pre at ([\d.]+) s", header[0]).group(1))

@@ -1,10 +1,10 @@
 """Independent numpy implementations of the schemes, for exact checks of the numba kernels.
 
-Written from the SPEC's equations, not from the kernels (no import from ``methods``): the
-cubic spline [S5] and ``F = W'(r)/r``; the SPH rates [S6] and [S8]; corrective SPH's
-consistent form [S13]-[S16] (corrected divergence and gradient at particles with full kernel
-support, delta-SPH density diffusion with delta = 0.1, standard [S6]/[S8] at truncated edges,
-as the csph module docstring states); and the Yee update [S17]-[S18] with rigid outer faces.
+Written from the equations of docs/equations.md, not from the kernels (no import from ``methods``): the
+cubic spline [E5] and ``F = W'(r)/r``; the SPH rates [E6] and [E8]; corrective SPH's
+consistent form [E13]-[E16] (corrected divergence and gradient at particles with full kernel
+support, delta-SPH density diffusion with delta = 0.1, standard [E6]/[E8] at truncated edges,
+as the csph module docstring states); and the Yee update [E17]-[E18] with rigid outer faces.
 
 Particle neighbours come from ``scipy.spatial.cKDTree`` (not the suite's CSR lists), padded
 to a fixed width: a missing neighbour is the particle itself with ``F = 0``, so it adds
@@ -17,7 +17,7 @@ import math
 import numpy as np
 from scipy.spatial import cKDTree
 
-#: kernel support in units of h (cubic spline [S5])
+#: kernel support in units of h (cubic spline [E5])
 SUPPORT = 2.0
 #: csph consistent form: delta of the density diffusion, and the relative-determinant guard
 CSPH_DELTA = 0.1
@@ -25,7 +25,7 @@ CSPH_MIN_REL_DET = 1e-3
 
 
 def cubic_w(r, h: float) -> np.ndarray:
-    """[S5] ``W(r, h)``: ``a (1 - 1.5 q^2 + 0.75 q^3)`` on [0, 1), ``a/4 (2 - q)^3`` on [1, 2)."""
+    """[E5] ``W(r, h)``: ``a (1 - 1.5 q^2 + 0.75 q^3)`` on [0, 1), ``a/4 (2 - q)^3`` on [1, 2)."""
     q = np.asarray(r, float) / h
     a = 10.0 / (7.0 * math.pi * h * h)
     t = np.clip(2.0 - q, 0.0, None)
@@ -33,7 +33,7 @@ def cubic_w(r, h: float) -> np.ndarray:
 
 
 def cubic_f(r, h: float) -> np.ndarray:
-    """``F = W'(r)/r`` of [S5] for r > 0 (``grad_i W_ij = F x_ij``); 0 beyond the support."""
+    """``F = W'(r)/r`` of [E5] for r > 0 (``grad_i W_ij = F x_ij``); 0 beyond the support."""
     r = np.asarray(r, float)
     q = r / h
     a = 10.0 / (7.0 * math.pi * h * h)
@@ -81,7 +81,7 @@ def tree_of(x, y) -> cKDTree:
 
 def sph_rates(x, y, rho, u, v, mass, h, rho0, c2, idx=None, form_rho: bool = True,
               pairs: Pairs | None = None):
-    """[S6] (form "rho") or [S7] and [S8] at the particles ``idx`` (or those of ``pairs``):
+    """[E6] (form "rho") or [E7] and [E8] at the particles ``idx`` (or those of ``pairs``):
     (drho/dt, ax, ay)."""
     P = pairs if pairs is not None else Pairs(tree_of(x, y), x, y, h, idx)
     i, j = P.idx[:, None], P.j
@@ -100,8 +100,8 @@ def full_support(x, y, h) -> np.ndarray:
 
 
 def _csph_matrices(P: Pairs, vol, rho):
-    """[S13] ``M_i = sum_j V_j d_a W_ij (x_j - x_i)^b``, its guarded inverse, and the
-    corrected gradient [S14] of rho' (the plain sum where M_i is near-singular)."""
+    """[E13] ``M_i = sum_j V_j d_a W_ij (x_j - x_i)^b``, its guarded inverse, and the
+    corrected gradient [E14] of rho' (the plain sum where M_i is near-singular)."""
     j = P.j
     w = vol[j] * P.f
     M = np.empty((P.idx.size, 2, 2))
@@ -121,9 +121,9 @@ def _csph_matrices(P: Pairs, vol, rho):
 
 def csph_rates(x, y, rho, u, v, mass, h, rho0, c0, idx, interior):
     """csph, consistent form, at the particles ``idx``: (drho/dt, ax, ay) with
-    ``drho_i = -rho_i tr(L_i sum_j V_j (u_j - u_i) (x) grad_i W_ij) + D_i`` [S15]-[S16],
+    ``drho_i = -rho_i tr(L_i sum_j V_j (u_j - u_i) (x) grad_i W_ij) + D_i`` [E15]-[E16],
     ``D_i = -2 delta h c0 sum_j V_j F_ij (rho'_j - rho'_i + (g_i + g_j).x_ij / 2)``, and
-    ``a_i = -c0^2 g_i / rho_i`` [S14]/[S16]; ``L_i = I`` and the standard [S8] where the support
+    ``a_i = -c0^2 g_i / rho_i`` [E14]/[E16]; ``L_i = I`` and the standard [E8] where the support
     is truncated (not ``interior``) or ``M_i`` is near-singular."""
     tree = tree_of(x, y)
     vol = mass / (rho0 + rho)
@@ -154,7 +154,7 @@ def csph_rates(x, y, rho, u, v, mass, h, rho0, c0, idx, interior):
     return drho, acc[:, 0], acc[:, 1]
 
 
-# -- Yee [S17]-[S18] -------------------------------------------------------------------------
+# -- Yee [E17]-[E18] -------------------------------------------------------------------------
 def yee_step(p, u, v, cu: float, cp: float) -> None:
     """One step in place: ``u -= cu grad p`` on interior faces, then ``p -= cp div u``.
     ``cu = dt/(rho0 dx)``, ``cp = rho0 c0^2 dt/dx``; the outermost faces (walls) stay 0."""

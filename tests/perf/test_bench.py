@@ -57,7 +57,7 @@ def _counted(w: hp.Workload) -> tuple[hp.Workload, list]:
 
 
 def test_fdtd_step(benchmark):
-    """Yee steps [S17]-[S18] on 2000^2 cells with rigid walls: every benchmark round keeps the
+    """Yee steps [E17]-[E18] on 2000^2 cells with rigid walls: every benchmark round keeps the
     discrete energy ``|p|^2/cp + u^{n-1/2}.u^{n+1/2}/cu`` to round-off (a 1 % error in either
     coefficient, or a wrong stencil, breaks it by ~1e-3), and one more call equals the same
     steps done in numpy (to round-off: the same operations in the same order) on blocks at a
@@ -82,8 +82,8 @@ def test_fdtd_step(benchmark):
 
 
 def test_sph_rhs(benchmark, particles_250k):
-    """The SPH right-hand side [S6], [S8] on 250k particles equals a brute-force numpy
-    evaluation (cKDTree neighbours, the cubic spline from [S5]) at interior, edge and corner
+    """The SPH right-hand side [E6], [E8] on 250k particles equals a brute-force numpy
+    evaluation (cKDTree neighbours, the cubic spline from [E5]) at interior, edge and corner
     particles, to round-off: a 1 % error in the kernel, the pressure term or the density
     factor fails by 1e-2 against a tolerance of 1e-10."""
     pt = particles_250k
@@ -122,7 +122,7 @@ def test_sph_rhs_roofline(benchmark, particles_250k):
 
 
 def test_neighbour_build(benchmark, particles_250k):
-    """The CSR list [S11] holds exactly the pairs closer than the radius that a cKDTree finds
+    """The CSR list [E11] holds exactly the pairs closer than the radius that a cKDTree finds
     (no pair missing, none extra, each in both directions, no self pair)."""
     pt = particles_250k
     off, nb = _bench(benchmark, hp.neighbour_build(pt), rounds=3)
@@ -139,7 +139,7 @@ def test_neighbour_build(benchmark, particles_250k):
 
 
 def _quad_exact(g: GaussianPulse, r: float, t: float) -> tuple[float, float]:
-    """[S22] p'(r, t) and u_r(r, t) by adaptive quadrature."""
+    """[E22] p'(r, t) and u_r(r, t) by adaptive quadrature."""
     a, c0 = g.alpha, g.c0
     xi_max = math.sqrt(4 * a * 40)
     w = lambda s: math.exp(-s * s / (4 * a)) * s  # noqa: E731
@@ -150,8 +150,8 @@ def _quad_exact(g: GaussianPulse, r: float, t: float) -> tuple[float, float]:
 
 
 def test_gaussian_exact(benchmark):
-    """The exact solution at 1e6 scattered points equals direct quadrature of [S22] within
-    1e-9 A (SPEC §6.2) at the points of largest |p'| and |u| and at random ones; u, v are u_r
+    """The exact solution at 1e6 scattered points equals direct quadrature of [E22] within
+    1e-9 A ([E22]) at the points of largest |p'| and |u| and at random ones; u, v are u_r
     along x/r, y/r and rho' = p'/c0^2."""
     w = hp.gaussian_exact()
     s = _state(w)
@@ -171,15 +171,15 @@ def test_gaussian_exact(benchmark):
 
 
 def _sph_reference_run(g: GaussianPulse, dx: float, h: float, dt: float, steps: int) -> dict:
-    """Standard SPH [S6], [S8], [S10] on the Gaussian pulse, free edges, all in numpy; the
-    errors [S24] at ``steps * dt`` with synchronised velocities."""
+    """Standard SPH [E6], [E8], [E10] on the Gaussian pulse, free edges, all in numpy; the
+    errors [E24] at ``steps * dt`` with synchronised velocities."""
     half = round(g.half_width / dx)
     xs = np.arange(-half, half + 1) * dx
     X, Y = np.meshgrid(xs, xs, indexing="ij")
     x, y = X.ravel(), Y.ravel()
     rho0, c0 = g.rho0, g.c0
     mass = np.full(x.size, rho0 * dx * dx)
-    e0 = g.exact(x, y, 0.0)  # the problem's initial fields [S21] (its own tests check them)
+    e0 = g.exact(x, y, 0.0)  # the problem's initial fields [E21] (its own tests check them)
     rho, u, v = e0.rho, e0.u, e0.v
     pairs = ref.Pairs(ref.tree_of(x, y), x, y, h, np.arange(x.size))
     _, ax, ay = ref.sph_rates(x, y, rho, u, v, mass, h, rho0, c0**2, pairs=pairs)
@@ -217,7 +217,7 @@ def test_small_run(benchmark):
 
 
 def _check_particle_step(m, rates) -> None:
-    """One more step [S10] of a particle method against numpy at sampled particles: the
+    """One more step [E10] of a particle method against numpy at sampled particles: the
     continuity increment at them and at their neighbours, the drift of every particle, and
     the velocity kick at them from the new density and positions."""
     dt, h = m.disc.dt, m.disc.h

@@ -1,4 +1,4 @@
-"""The L27 design and its ANOVA (SPEC §8), against the published tables and statsmodels."""
+"""The L27 design and its ANOVA ([E27]), against the published tables and statsmodels."""
 import argparse
 from itertools import combinations
 from pathlib import Path

@@ -79,9 +79,9 @@ def test_predicted_stability_limit_brackets_runs(kernel):
 
 
 def _lattice_K(kx, ky, dx, h):
-    """Symbol of the SPH difference operators [S6]/[S8] on the regular lattice, derived here
+    """Symbol of the SPH difference operators [E6]/[E8] on the regular lattice, derived here
     from a plane wave ``exp(i k.x)``: ``K = -sum_s dx^2 sin(k.s) F(|s|) s`` over the lattice
-    vectors s inside the support, F = W'/r of the cubic spline [S5] (tests.perf.reference)."""
+    vectors s inside the support, F = W'/r of the cubic spline [E5] (tests.perf.reference)."""
     n = int(np.ceil(2 * h / dx))
     i = np.arange(-n, n + 1) * dx
     sx, sy = (a.ravel() for a in np.meshgrid(i, i, indexing="ij"))
@@ -103,7 +103,7 @@ def _leapfrog_c_ratio(K_abs, k, dt, c0):
 
 def test_command_writes_tables_and_figures(tmp_path):
     """`harness dispersion --quick`: its tables hold the dispersion relations, recomputed here
-    from closed forms (Yee) and from the lattice sum of [S5] (sph, csph cubic), to 1e-9, so a
+    from closed forms (Yee) and from the lattice sum of [E5] (sph, csph cubic), to 1e-9, so a
     1 % error in a symbol, the time-stepping factor or a stability limit fails; and it writes
     the figures (PNG), meta.json and README.md."""
     assert main(["dispersion", "--quick", "--out", str(tmp_path)]) == 0

@@ -1,4 +1,4 @@
-"""Kernels [S5]: normalisation, second moment, derivative, the 2D gradient the solvers use."""
+"""Kernels [E5]: normalisation, second moment, derivative, the 2D gradient the solvers use."""
 import math
 
 import numpy as np
@@ -65,7 +65,7 @@ def test_unknown_kernel_names_choices():
 
 
 def _piecewise_f(kid: int, r: float, h: float) -> float:
-    """The reference ``F = W'(r)/r``, one branch per piece, as the formulas of [S5] and the
+    """The reference ``F = W'(r)/r``, one branch per piece, as the formulas of [E5] and the
     Wendland C2 kernel are written (plain Python floats)."""
     q = r / h
     if kid == KERNELS["cubic"].kid:

@@ -1,4 +1,4 @@
-"""CSR neighbour list [S11] equals a brute-force all-pair search."""
+"""CSR neighbour list [E11] equals a brute-force all-pair search."""
 import numpy as np
 from hypothesis import given, settings, strategies as st
 

@@ -1,4 +1,4 @@
-"""Error norms [S24] (harness.analysis.norms.error_norms) on fields with a KNOWN error.
+"""Error norms [E24] (harness.analysis.norms.error_norms) on fields with a KNOWN error.
 
 The computed fields are built by hand as ``exact + known perturbation``; the perturbations are
 patterns whose RMS and maximum follow from trigonometry, not from the code under test:
@@ -60,7 +60,7 @@ def plane_wave():
 
 
 def plane_wave_region(x, y):
-    """5 < x < 10, 0.1 < y < 0.4 (SPEC §6.1), written out independently of the problem class."""
+    """5 < x < 10, 0.1 < y < 0.4 ([E20]), written out independently of the problem class."""
     return (x > 5.0) & (x < 10.0) & (y > 0.1) & (y < 0.4)
 
 
