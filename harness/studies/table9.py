@@ -66,13 +66,17 @@ def _figure(s: pd.DataFrame, path) -> list[str]:
     width = 0.25
     names = methods_in(s)
     for ax, dx in zip(axes[0], dxs):
+        shown = [[] for _ in names]  # bar positions of each method (a label under its bars)
         for k, d in enumerate(DELTAS):
             sel = [s[(s.method == m) & (s.t == t1) & (s.dx == dx) & (s.delta == d)] for m in names]
             y = [r.eps_pre_mean.iloc[0] if len(r) else np.nan for r in sel]
             e = [r.eps_pre_std.iloc[0] if len(r) else np.nan for r in sel]
-            ax.bar(np.arange(len(names)) + (k - 1) * width, y, width, yerr=np.nan_to_num(e),
-                   capsize=3, label=layout_label(d))
-        ax.set_xticks(range(len(names)), names)
+            x = np.arange(len(names)) + (k - 1) * width
+            ax.bar(x, y, width, yerr=np.nan_to_num(e), capsize=3, label=layout_label(d))
+            for i, v in enumerate(y):
+                if np.isfinite(v):
+                    shown[i].append(x[i])
+        ax.set_xticks([np.mean(p) if p else i for i, p in enumerate(shown)], names)
         ax.set_title(f"dx = {dx:g} m, t = {t1:g} s")
         ax.set_yscale("log")
     axes[0][0].set_ylabel("eps_pre")
