@@ -44,7 +44,8 @@ def render(out: dict) -> str:
              f"{out['threads']}; numpy {out['versions']['numpy']}, numba "
              f"{out['versions']['numba']}; commit {out['git_commit']}", ""]
     rows = [[t["key"], _fmt(t["value"]), t["target"],
-             {True: "met", False: "NOT met", None: "not measured"}[t["met"]], t["what"]]
+             {True: "met", False: "NOT met", None: "not measured"}[t["met"]],
+             TARGETS.get(t["key"], (None, None, t["what"]))[2]]  # today's wording of a target
             for t in out["targets"]]
     lines.append(markdown(["quantity", "measured", "target", "", "meaning"], rows))
     bw = out["copy_bandwidth_bytes_per_s"]
