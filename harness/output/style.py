@@ -49,8 +49,8 @@ def save(fig, path: Path, formats=("png",)) -> list[Path]:
 
 def log_ticks(ax, axis: str = "both") -> None:
     """Readable ticks on log axes: decades labelled as powers of ten when the range spans more
-    than a decade and a half, else 1-2-5 ticks labelled plainly; minor ticks never labelled
-    (their labels are what overlap)."""
+    than a decade and a half and holds two of them, else 1-2-5 ticks labelled plainly; minor
+    ticks never labelled (their labels are what overlap)."""
     from matplotlib import ticker
 
     for name in ("x", "y") if axis == "both" else (axis,):
@@ -58,7 +58,8 @@ def log_ticks(ax, axis: str = "both") -> None:
         if a.get_scale() != "log":
             continue
         lo, hi = sorted(getattr(ax, f"get_{name}lim")())
-        if lo <= 0 or np.log10(hi / lo) > 1.5:
+        decades = np.floor(np.log10(hi)) - np.ceil(np.log10(lo)) + 1 if lo > 0 else 2
+        if lo <= 0 or (np.log10(hi / lo) > 1.5 and decades >= 2):
             a.set_major_locator(ticker.LogLocator(base=10, numticks=8))
             a.set_major_formatter(ticker.LogFormatterSciNotation(base=10))
         else:

@@ -84,7 +84,7 @@ def test_plot_cost_from_study_records(tmp_path):
     assert main(["plot-cost", str(tmp_path / "nothing")]) == 2
 
 
-@pytest.mark.parametrize("span", [(0.003, 0.4), (1e-6, 1e-1), (0.2, 30.0)])
+@pytest.mark.parametrize("span", [(0.003, 0.4), (1e-6, 1e-1), (0.2, 30.0), (2.2, 70.0)])
 def test_log_ticks_do_not_overlap(span):
     """Major tick labels of a log axis fit their axis: each label's box is clear of the next."""
     plt = style.pyplot()
@@ -95,7 +95,7 @@ def test_log_ticks_do_not_overlap(span):
     for axis in (ax.xaxis, ax.yaxis):
         boxes = [t.get_window_extent() for t in axis.get_ticklabels()
                  if t.get_visible() and t.get_text()]
-        assert len(boxes) >= 2
+        assert len(boxes) >= 2  # an axis needs two labels to be read
         for a, b in zip(boxes, boxes[1:]):
             assert not a.overlaps(b), (span, [t.get_text() for t in axis.get_ticklabels()])
     plt.close(fig)

@@ -4,7 +4,7 @@ No computation: the checks read README.md, results/README.md and the files under
 
 Three kinds of check:
 
-- the tables: the README's "What the numbers say so far" table and the table9, convergence and
+- the tables: results/README.md's Findings table and the table9, convergence and
   taguchi tables of results/README.md, cell by cell, against the CSV each was read from, to
   the precision printed;
 - derived numbers (ratios, differences, durations): each is a template of README text with the
@@ -287,9 +287,9 @@ DERIVED = [
      lambda: (js("table9/meta.json")["versions"]["numba"],
               js("table9/meta.json")["versions"]["numpy"])),
     # durations of the committed runs
-    (RESULTS, "(22 cases, {:.0f} min on 2 cores", lambda: (minutes("table9"),)),
-    (RESULTS, "{:.0f} min on 2 cores for the rest", lambda: (minutes("convergence"),)),
-    (RESULTS, "({:.2f} min with CI running", lambda: (minutes("snapshots"),)),
+    (RESULTS, "(32 cases, {:.1f} min on 2 cores: `started`", lambda: (minutes("table9"),)),
+    (RESULTS, "(6 cases, {:.1f} min on 2 cores: `started`", lambda: (minutes("convergence"),)),
+    (RESULTS, "h/dx 1.44; {:.2f} min on 2 cores after the SPH speed work", lambda: (minutes("snapshots"),)),
     (RESULTS, "(35 cases, {:.1f} min: `started`", lambda: (minutes("cputime"),)),
     (RESULTS, "add up to {:.1f} min", lambda: (csv("cputime/cputime.csv").wall_total_s.sum() / 60,)),
     (RESULTS, "(27 runs; {:.1f} min", lambda: (minutes("taguchi"),)),
@@ -424,12 +424,12 @@ TRACEABLE = [
     (RESULTS, "csph beats sph by", "0.00716 at 0.06)", ["table9/table9.csv"], [], (1,)),
     (RESULTS, "The csph records (`runs.csv`) also give", "at dx 0.06.", ["table9/runs.csv"], [],
      (1,)),
-    (RESULTS, "Headlines: FDTD converges at second order", "at 0.12 or 0.24.",
+    (RESULTS, "Headlines: FDTD converges at second order", "not at 0.24 or 0.04.",
      ["convergence/convergence.csv", "convergence/orders.csv"], ["0.015", "1.44"], (1,)),
-    (RESULTS, "C 0.02, h/dx 1.44). eps_pre at 2000 steps", "csph 1.48e-3.",
+    (RESULTS, "eps_pre at 2000 steps (t = 7.06 ms)", "csph 1.48e-3.",
      ["snapshots/snapshots.csv"], ["1.44", "2000"], (1, 1e3)),
-    (RESULTS, "At 160801 particles", "53.8 ms", ["cputime/cputime.csv"], [], (1, 1e3)),
-    (RESULTS, "FDTD: 2.43 ms/step at 2563201 cells", "cell-updates/s)", ["cputime/cputime.csv"],
+    (RESULTS, "At 160801 particles", "17.6 ms", ["cputime/cputime.csv"], [], (1, 1e3)),
+    (RESULTS, "FDTD: 2.51 ms/step at 2563201 cells", "cell-updates/s)", ["cputime/cputime.csv"],
      [], (1, 1e3)),
     (RESULTS, "| source | dof | F (eps_pre) |", "| Error | 8 | | | 2.0e-4 | |",
      ["taguchi/anova_eps_pre.csv"], [], (1,)),
@@ -449,7 +449,7 @@ TRACEABLE = [
     (RESULTS, "| target | measured | met? |", "| sph 1.08, csph 1.00, fdtd 1.05 | yes |",
      ["bench/bench.json"], ["1.44", "2000", "0.9", "1.1", "250", "0.85", "1.5"], (1, 1e-9)),
     (RESULTS, "| lever | regular | 10 % perturbed |", "| 296 M | 278 M |",
-     ["bench/levers.json"], [], (1e6,)),
+     ["bench/levers.json"], [], (1e-6,)),
     (RESULTS, "- Memory (fresh process", "`test_stepping_allocates_nothing`).",
      ["bench/bench.json"], ["190"], (1,)),
     (RESULTS, "- The CI speed guard", "against the 2x limit.", [],
