@@ -6,6 +6,8 @@ from pathlib import Path
 
 from problems.exceptions import UsageError
 
+from ..output.fields_vtk import require_meshio
+
 from ..studies import STUDIES, get_study
 from ..study.executors import EXECUTORS
 from ..study.runner import run_study
@@ -19,11 +21,14 @@ def _names(text: str) -> tuple[str, ...]:
 def cmd_study(args) -> int:
     try:
         study = get_study(args.name)
+        if args.save_fields:
+            require_meshio()  # refused before any work, naming the extra
         out = Path(args.out) if args.out else Path("results") / (study.name + ("-quick" if args.quick else ""))
         files, _ = run_study(study, out, quick=args.quick, resume=args.resume,
                              jobs=args.jobs, executor=args.executor, scheduler=args.scheduler,
                              store=Path(args.store) if args.store else None, only=args.only,
-                             methods=args.methods)
+                             methods=args.methods,
+                             save_fields=Path(args.save_fields) if args.save_fields else None)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     except KeyboardInterrupt:
@@ -52,4 +57,7 @@ def add_parser(sub) -> None:
     st.add_argument("--methods", type=_names, default=None,
                     help="run the study with these registered methods only (default: the "
                     "study's own list, built-ins and plugins)")
+    st.add_argument("--save-fields", metavar="DIR",
+                    help="write the fields of every case this run computes as VTK files in "
+                    "DIR/<case key>/ (.vtu + .pvd, for ParaView; needs the extra 'vtk')")
     st.set_defaults(func=cmd_study)

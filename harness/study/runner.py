@@ -43,15 +43,16 @@ def _on_sigterm(signum, frame):
 
 def run_study(study: Study, out: Path, quick: bool = False, resume: bool = False, jobs: int = 1, executor: str = "local",
               scheduler: str | None = None, store: Path | None = None,
-              only: tuple[str, ...] = (), methods: tuple[str, ...] | None = None
-              ) -> tuple[list[str], dict]:
+              only: tuple[str, ...] = (), methods: tuple[str, ...] | None = None,
+              save_fields: Path | None = None) -> tuple[list[str], dict]:
     """Run (or, with ``resume``, complete) a study; every finished case is stored at once.
 
     ``only`` (method names) refreshes just those methods' cases: every other case keeps the
     record the study's existing ``meta.json`` lists for it (checked to be the same case; it
     names the code version that computed it), so a change to one method does not recompute
     the others. Each row of ``runs.csv`` carries its record's code version. ``methods``
-    restricts the study to those registered methods.
+    restricts the study to those registered methods. ``save_fields`` writes the fields of every
+    case this run computes as VTK files in ``save_fields/<key>/`` (resumed cases are not rerun).
 
     Processes sharing a store share the work: each case is claimed just before it runs
     (:class:`harness.study.store.Claims`); a case claimed by another process is come back to
@@ -98,7 +99,9 @@ def run_study(study: Study, out: Path, quick: bool = False, resume: bool = False
     for k, c, code in zip(keys, canon, codes):
         if k not in seen and not (resume and reusable(cs.load(k), code)):
             todo.append((c, k, code, {"executor": executor, "concurrency": jobs,
-                                      "threads": threads_per_worker(jobs) if jobs > 1 else None}))
+                                      "threads": threads_per_worker(jobs) if jobs > 1 else None,
+                                      **({"save_fields": str(save_fields)} if save_fields
+                                         else {})}))
         seen.add(k)
     ignored = (f"; {others} stored record{'s' if others != 1 else ''} of other code versions "
                "ignored" if others else "")

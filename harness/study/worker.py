@@ -6,10 +6,12 @@ import math
 import os
 import time
 import traceback
+from pathlib import Path
 
-from methods import Discretisation
+from methods import Discretisation, get_method
 from problems import get_problem
 
+from ..output.fields_vtk import save_fields as save_vtk
 from ..output.provenance import provenance
 from .captures import CAPTURES
 from .case import EPS_KEYS, base_row, run_case
@@ -37,13 +39,17 @@ def run_spec(task: tuple) -> tuple[dict, dict | None]:
         problem = get_problem(spec["problem"], **spec["problem_params"])
         disc = Discretisation.from_dict(spec["disc"])
         capture = CAPTURES[spec["capture"]] if spec["capture"] else None
+        save = context.get("save_fields")
         res = run_case(problem, spec["method"], disc, list(spec["times"]),
-                       keep_fields=capture is not None)
+                       keep_fields=capture is not None or bool(save))
         rows = res.records
         status = "diverged" if any(r["diverged"] for r in rows) else "done"
         error = next((r["error"] for r in rows if r["error"]), "")
         if capture is not None and res.fields:
             arrays = capture(problem, disc, res.fields)
+        if save and res.fields:
+            save_vtk(Path(save) / key, problem, spec["method"], get_method(spec["method"]).family,
+                     res.fields)
         tb = ""
     except Exception as exc:  # recorded, and the study carries on
         status, error, tb = "failed", f"{type(exc).__name__}: {exc}", traceback.format_exc()

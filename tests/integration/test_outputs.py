@@ -65,6 +65,11 @@ def test_save_fields_without_the_extra_is_refused(tmp_path, monkeypatch, capsys)
     err = capsys.readouterr().err
     assert "optional extra 'vtk'" in err and "sph-acoustics-bench[vtk]" in err
     assert not (tmp_path / "run").exists()  # refused before any work
+    study = ["study", "sweep-dx", "--quick", "--out", str(tmp_path / "study"), "--save-fields",
+             str(tmp_path / "vtk")]
+    assert main(study) == 2
+    assert "sph-acoustics-bench[vtk]" in capsys.readouterr().err
+    assert not (tmp_path / "study").exists()
 
 
 def test_plot_cost_from_study_records(tmp_path):
@@ -106,3 +111,19 @@ def test_example_runs(script, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(sys, "argv", [str(script), "--quick"])
     runpy.run_path(str(script), run_name="__main__")
+
+
+def test_study_save_fields(tmp_path):
+    """``harness study --save-fields``: each case the run computes leaves a .pvd and one .vtu
+    per output time under its key, holding that case's p' at its output times."""
+    out, vtk = tmp_path / "study", tmp_path / "vtk"
+    assert main(["study", "sweep-dx", "--quick", "--out", str(out), "--save-fields", str(vtk)]) == 0
+    runs = pd.read_csv(out / "runs.csv")
+    for key, rows in runs.groupby("case"):
+        (pvd,) = (vtk / key).glob("*.pvd")
+        sets = ElementTree.parse(pvd).getroot().findall("./Collection/DataSet")
+        assert len(sets) == len(rows)
+        m = meshio.read(vtk / key / sets[-1].get("file"))
+        err = m.point_data["p_error"]
+        rms = float(np.sqrt(np.mean(err[np.isfinite(err)] ** 2)))
+        assert rms > 0 and np.all(np.isfinite(m.point_data["p"]))
