@@ -288,7 +288,7 @@ DERIVED = [
               js("table9/meta.json")["versions"]["numpy"])),
     # durations of the committed runs
     (RESULTS, "(32 cases, {:.1f} min on 2 cores: `started`", lambda: (minutes("table9"),)),
-    (RESULTS, "(6 cases, {:.1f} min on 2 cores: `started`", lambda: (minutes("convergence"),)),
+    (RESULTS, "then the other 23 ({:.1f} min on 2 cores: `started`", lambda: (minutes("convergence"),)),
     (RESULTS, "h/dx 1.44; {:.2f} min on 2 cores after the SPH speed work", lambda: (minutes("snapshots"),)),
     (RESULTS, "(35 cases, {:.1f} min: `started`", lambda: (minutes("cputime"),)),
     (RESULTS, "add up to {:.1f} min", lambda: (csv("cputime/cputime.csv").wall_total_s.sum() / 60,)),
