@@ -27,16 +27,17 @@ def load_costs(dirs: list[Path]) -> pd.DataFrame:
             raise FileNotFoundError(f"{d}: no runs.csv (is it a study's output folder?)")
         frames.append(pd.read_csv(f))
     r = pd.concat(frames, ignore_index=True)
-    r = r[r["status"] == "done"]
-    r = r.drop_duplicates(subset=["case", "t"]) if "case" in r else r
-    last = r.groupby("case")["t"].transform("max") if "case" in r else r["t"]
-    r = r[r["t"] == last].copy()
+    missing = {"case", "status", "concurrency"} - set(r.columns)
+    if missing:
+        raise FileNotFoundError(f"{', '.join(map(str, dirs))}: runs.csv lacks {sorted(missing)} "
+                                "(a study's records have them; harness run's do not)")
+    r = r[r["status"] == "done"].drop_duplicates(subset=["case", "t"])
+    r = r[r["t"] == r.groupby("case")["t"].transform("max")].copy()
     r["wall_s"] = r[["wall_setup_s", "wall_neighbour_s", "wall_step_s"]].sum(axis=1)
     keys = ["problem", "method", "delta", "dx"]
     out = (r.groupby(keys, sort=False)
            .agg(eps_pre=("eps_pre", "mean"), wall_s=("wall_s", "mean"), t=("t", "first"),
-                seeds=("seed", "nunique"),
-                concurrency=("concurrency", "max") if "concurrency" in r else ("seed", "size"))
+                seeds=("seed", "nunique"), concurrency=("concurrency", "max"))
            .reset_index())
     return out
 
