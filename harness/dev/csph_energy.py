@@ -4,14 +4,14 @@ stability and dissipation, measured (``results/csph_forms/``).
     python -m harness.dev.csph_energy --out results/csph_forms
 
 Gaussian pulse, h/dx 1.44, C 0.1 (the problem's defaults), dx 0.24 (and dx 0.12 for the
-default form on the regular lattice), seed 0 on the 10 % layout; energy
+default form on the regular lattice, dx 0.06 for cspm), seed 0 on the 10 % layout; energy
 ``E = sum V_i (p'^2/(2 rho0 c0^2) + rho0 |u|^2/2)`` (``SPH.energy``) every 0.005 s to 0.045 s
-(every 20 steps for the correction-everywhere variant, whose edge-band energy grows until the
-run diverges). Writes ``energy.csv`` (every sample), ``summary.csv`` (one row per case),
+(every 20 steps for the variants corrected at the edges, whose edge-band energy grows until
+the run diverges). Writes ``energy.csv`` (every sample), ``summary.csv`` (one row per case),
 ``orders.csv`` (observed order over dx 0.24 / 0.12 / 0.06 at 0.04 s: the dx 0.24 csph runs
 here, dx 0.12 and 0.06 seed 0 from ``results/table9/runs.csv``, sph from
-``results/convergence/convergence.csv``), ``summary.md`` and ``meta.json``. About 1.5 min of
-CPU with one numba thread (``NUMBA_NUM_THREADS=1``).
+``results/convergence/convergence.csv``), ``summary.md`` and ``meta.json``. About 6 min on
+2 cores, most of it the two cspm runs at dx 0.06.
 """
 from __future__ import annotations
 
@@ -35,30 +35,54 @@ from problems.exceptions import DivergenceError
 ROOT = Path(__file__).resolve().parents[2]
 TIMES = [round(0.005 * k, 3) for k in range(1, 10)]  # 0.005 ... 0.045 s
 
-#: (case, dx, delta, options, corrected at the edges too)
+#: (case, dx, delta, options, edges): "standard" = the form's own edge treatment, "corrected" =
+#: both corrected operators at every particle, "outer" = corrected at every particle that has
+#: neighbours on both sides in x and in y (standard only on the outermost row)
 CASES = [
-    ("consistent", 0.24, 0.0, dict(correction="consistent"), False),
-    ("consistent", 0.24, 0.1, dict(correction="consistent"), False),
-    ("consistent, delta 0.02", 0.24, 0.1, dict(correction="consistent", diffusion=0.02), False),
-    ("consistent, no diffusion", 0.24, 0.1, dict(correction="consistent", diffusion=0.0), False),
+    ("consistent", 0.24, 0.0, dict(correction="consistent"), "standard"),
+    ("consistent", 0.24, 0.1, dict(correction="consistent"), "standard"),
+    ("consistent, delta 0.02", 0.24, 0.1, dict(correction="consistent", diffusion=0.02),
+     "standard"),
+    ("consistent, no diffusion", 0.24, 0.1, dict(correction="consistent", diffusion=0.0),
+     "standard"),
     ("corrected everywhere, no diffusion", 0.24, 0.0,
-     dict(correction="consistent", diffusion=0.0), True),
-    ("consistent", 0.12, 0.0, dict(correction="consistent"), False),
+     dict(correction="consistent", diffusion=0.0), "corrected"),
+    ("consistent", 0.12, 0.0, dict(correction="consistent"), "standard"),
+    ("cspm", 0.24, 0.0, dict(correction="cspm"), "standard"),
+    ("cspm", 0.24, 0.1, dict(correction="cspm"), "standard"),
+    ("cspm corrected everywhere", 0.24, 0.0, dict(correction="cspm"), "corrected"),
+    ("cspm corrected everywhere", 0.24, 0.1, dict(correction="cspm"), "corrected"),
+    ("cspm corrected but the outermost row", 0.24, 0.1, dict(correction="cspm"), "outer"),
+    ("cspm", 0.06, 0.0, dict(correction="cspm"), "standard"),
+    ("cspm", 0.06, 0.1, dict(correction="cspm"), "standard"),
 ]
 
 
-def _everywhere(cls):
-    """The consistent pair with both corrected operators at every particle, edges included
-    (no standard [E8]/[E6] band): the variant docs/csph.md says is unstable."""
+def two_sided(x: np.ndarray, y: np.ndarray, offsets: np.ndarray, nbrs: np.ndarray) -> np.ndarray:
+    """Particles with a neighbour on each side in x and in y (every one but the outermost row)."""
+    i = np.repeat(np.arange(x.size), np.diff(offsets))
+    dx, dy = x[nbrs] - x[i], y[nbrs] - y[i]
+    starts = offsets[:-1]
+    return ((np.minimum.reduceat(dx, starts) < 0) & (np.maximum.reduceat(dx, starts) > 0)
+            & (np.minimum.reduceat(dy, starts) < 0) & (np.maximum.reduceat(dy, starts) > 0))
 
-    class Everywhere(cls):
+
+def _with_edges(cls, edges: str):
+    """The form with both corrected operators at more particles than its own edge band:
+    ``corrected``: at every particle; ``outer``: at every two-sided particle. These are the
+    variants docs/csph.md says are unstable."""
+    if edges == "standard":
+        return cls
+
+    class Variant(cls):
         def _on_rebuild(self) -> None:
             first = not hasattr(self, "L")
             super()._on_rebuild()
             if first:
-                self.interior[:] = True
+                self.interior[:] = (True if edges == "corrected" else
+                                    two_sided(self.x, self.y, self.nl.offsets, self.nl.nbrs))
 
-    return Everywhere
+    return Variant
 
 
 def band_energy(m, band: np.ndarray) -> float:
@@ -70,19 +94,20 @@ def band_energy(m, band: np.ndarray) -> float:
     return float(np.sum(e[band]))
 
 
-def run_case(name, dx, delta, opts, everywhere):
+def run_case(name, dx, delta, opts, edges):
     pb = get_problem("gaussian")
     layout = "perturbed" if delta else "regular"
     disc = resolve_discretisation(pb, dx=dx, layout=layout, delta=delta, seed=0, **opts)
     cls = get_method("csph")
-    m = (_everywhere(cls) if everywhere else cls)(pb, disc)
+    m = _with_edges(cls, edges)(pb, disc)
     band = ~cls.full_support(m.x, m.y, m.kernel.support * disc.h)
     e0, b0 = m.energy(), band_energy(m, band)
     label = {0.0: "regular", 0.05: "5%", 0.1: "10%"}[delta]
+    everywhere = edges != "standard"
     base = dict(case=name, dx=dx, layout=label, delta=delta, seed=0,
                 correction=opts["correction"], diffusion=m.opts.diffusion_delta,
-                edges="corrected" if everywhere else ("standard" if opts["correction"] ==
-                                                      "consistent" else "corrected"))
+                edges={"standard": "standard", "corrected": "corrected",
+                       "outer": "standard on the outermost row"}[edges])
     rows = [dict(base, step=0, t=0.0, energy=e0, energy_rel=1.0, energy_band=b0,
                  eps_pre=math.nan)]
     targets = ([n * m.check_every * disc.dt for n in range(1, 10**6)
@@ -116,20 +141,22 @@ def run_case(name, dx, delta, opts, everywhere):
 
 
 def orders(summary: pd.DataFrame) -> pd.DataFrame:
-    """Observed order at 0.04 s over dx 0.24 / 0.12 / 0.06, seed 0, regular and 10 %."""
+    """Observed order at 0.04 s over dx 0.24 / 0.12 / 0.06, seed 0, regular and 10 %, of the
+    consistent and cspm forms and of sph."""
     t9 = pd.read_csv(ROOT / "results/table9/runs.csv")
     conv = pd.read_csv(ROOT / "results/convergence/convergence.csv")
     out = []
     for delta, label in ((0.0, "regular"), (0.1, "10%")):
-        here = summary[(summary.case == "consistent") & (summary.dx == 0.24)
-                       & (summary.delta == delta)].eps_pre_0_04.iloc[0]
-        sel = t9[(t9.method == "csph") & (t9.delta == delta) & (t9.seed == 0)
-                 & ((t9.t - 0.04).abs() < 1e-9)].set_index("dx").eps_pre
-        dxs, eps = [0.24, 0.12, 0.06], [here, sel[0.12], sel[0.06]]
-        out.append(dict(method="csph (consistent)", layout=label, t=0.04,
-                        eps_dx_0_24=eps[0], eps_dx_0_12=eps[1], eps_dx_0_06=eps[2],
-                        order=loglog_slope(dxs, eps),
-                        source="dx 0.24: this study; 0.12, 0.06: results/table9/runs.csv"))
+        for form in ("consistent", "cspm"):
+            here = summary[(summary.case == form) & (summary.dx == 0.24)
+                           & (summary.delta == delta)].eps_pre_0_04.iloc[0]
+            sel = t9[(t9.method == "csph") & (t9.correction == form) & (t9.delta == delta)
+                     & (t9.seed == 0) & ((t9.t - 0.04).abs() < 1e-9)].set_index("dx").eps_pre
+            dxs, eps = [0.24, 0.12, 0.06], [here, sel[0.12], sel[0.06]]
+            out.append(dict(method=f"csph ({form})", layout=label, t=0.04,
+                            eps_dx_0_24=eps[0], eps_dx_0_12=eps[1], eps_dx_0_06=eps[2],
+                            order=loglog_slope(dxs, eps),
+                            source="dx 0.24: this study; 0.12, 0.06: results/table9/runs.csv"))
         s = conv[(conv.method == "sph") & (conv.delta == delta) & (conv.seed == 0)
                  & ((conv.t - 0.04).abs() < 1e-9)].set_index("dx").eps_pre
         eps = [s[0.24], s[0.12], s[0.06]]

@@ -28,14 +28,26 @@ def levels_for(method: str, levels: dict[str, tuple[float, ...]]) -> tuple[float
     return levels[get_method(method).family]
 
 
+#: the published study's corrective method, run beside the default forms where csph runs
+PUBLISHED_FORMS = {"csph": {"correction": "cspm"}}
+
+
+def with_published_forms(methods: tuple[str, ...]) -> list[tuple[str, dict]]:
+    """(method, options) of each method on its defaults, then the published forms
+    (:data:`PUBLISHED_FORMS`) of the methods that have one."""
+    return ([(m, {}) for m in methods]
+            + [(m, dict(PUBLISHED_FORMS[m])) for m in methods if m in PUBLISHED_FORMS])
+
+
 def convergence_cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
-    """Every method x layout over at least 4 dx levels from 0.24 (seed 0); grids down to 0.015."""
+    """Every method (and published form) x layout over at least 4 dx levels from 0.24
+    (seed 0); grids down to 0.015."""
     if quick:
         levels = {"particle": (0.4, 0.32, 0.24), "grid": (0.24, 0.12, 0.06)}
     else:
         levels = {"particle": (0.24, 0.12, 0.06, 0.04), "grid": (0.24, 0.12, 0.06, 0.03, 0.015)}
-    return [gaussian_case(m, dx, delta) for m in methods for delta in layouts_for(m)
-            for dx in levels_for(m, levels)]
+    return [gaussian_case(m, dx, delta, **opts) for m, opts in with_published_forms(methods)
+            for delta in layouts_for(m) for dx in levels_for(m, levels)]
 
 
 def methods_in(rows: pd.DataFrame) -> list[str]:
@@ -43,12 +55,36 @@ def methods_in(rows: pd.DataFrame) -> list[str]:
     return list(pd.unique(rows["method"]))
 
 
-def line_styles(method: str) -> dict:
-    """The method's own line style (a method without one gets matplotlib's cycle)."""
+def scheme_of(row: dict) -> str:
+    """The scheme a record row shows as: its method's ``scheme_label`` of the row's options
+    (e.g. ``cspm`` for csph with ``correction = cspm``), else the method's name."""
     try:
-        return dict(get_method(method).style)
+        label = getattr(get_method(row["method"]), "scheme_label", None)
     except ValueError:  # a record of a method no longer registered
-        return {}
+        return row["method"]
+    opts = {k: v for k, v in row.items() if isinstance(v, str) or pd.notna(v)}
+    return label(opts) if label else row["method"]
+
+
+def by_scheme(rows: pd.DataFrame) -> pd.DataFrame:
+    """The rows with ``method`` replaced by the scheme each ran (:func:`scheme_of`), so that
+    a study's tables and figures show each form of a method as its own line; the registered
+    method stays in ``method_class``."""
+    out = rows.copy()
+    out.insert(out.columns.get_loc("method") + 1, "method_class", out["method"])
+    out["method"] = [scheme_of(r) for r in rows.to_dict("records")] if len(rows) else []
+    return out
+
+
+def line_styles(method: str) -> dict:
+    """The method's (or scheme's) own line style; one without gets matplotlib's cycle."""
+    from methods import METHODS
+    for cls in METHODS.values():
+        if cls.name == method:
+            return dict(cls.style)
+        if method in getattr(cls, "scheme_styles", {}):
+            return dict(cls.scheme_styles[method])
+    return {}
 
 
 def dash(delta: float) -> str:

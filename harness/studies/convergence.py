@@ -8,7 +8,7 @@ from ..output import style
 from ..study.spec import Study, StudyData
 from ..analysis.fits import loglog_slope
 from ..output.tables import layout_label, markdown, write_table
-from .common import convergence_cases, dash, line_styles
+from .common import by_scheme, convergence_cases, dash, line_styles
 
 
 def orders(rows: pd.DataFrame) -> pd.DataFrame:
@@ -22,7 +22,7 @@ def orders(rows: pd.DataFrame) -> pd.DataFrame:
 
 
 def report(data: StudyData) -> list[str]:
-    r = data.rows
+    r = by_scheme(data.rows)
     tidy = r[["method", "layout", "delta", "seed", "dx", "n_points", "t", "eps_pre", "eps_vel",
               "eps_rho", "status"]]
     files = write_table(data.out, "convergence", tidy, "", "")[:1]

@@ -8,12 +8,13 @@ import pandas as pd
 from ..output import style
 from ..study.spec import CaseSpec, Study, StudyData
 from ..output.tables import fmt_e, layout_label, markdown, write_table
-from .common import DELTAS, gaussian_case, layouts_for, methods_in
+from .common import DELTAS, by_scheme, gaussian_case, layouts_for, methods_in, with_published_forms
 
 
 def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
     dxs, seeds = ((0.32, 0.24), range(2)) if quick else ((0.12, 0.06), range(5))
-    return [gaussian_case(m, dx, delta, seed) for dx in dxs for m in methods
+    return [gaussian_case(m, dx, delta, seed, **opts) for dx in dxs
+            for m, opts in with_published_forms(methods)
             for delta in layouts_for(m) for seed in (seeds if delta else (0,))]
 
 
@@ -31,11 +32,11 @@ def summarise(rows: pd.DataFrame) -> pd.DataFrame:
 
 
 def report(data: StudyData) -> list[str]:
-    s = summarise(data.rows)
+    s = summarise(by_scheme(data.rows))
     dxs = sorted(s["dx"].unique(), reverse=True)
     header = ["method", "t (s)"] + [f"dx {dx:g}, {layout_label(d)}" for dx in dxs for d in DELTAS]
     lines = []
-    for m in methods_in(data.rows):
+    for m in methods_in(s):
         for t in sorted(s["t"].unique()):
             cells = [m, f"{t:g}"]
             for dx in dxs:
@@ -51,7 +52,8 @@ def report(data: StudyData) -> list[str]:
                     cells.append(cell)
             lines.append(cells)
     note = ("\neps_pre [E24] of the Gaussian pulse; perturbed cells: mean ± sample standard "
-            "deviation over seeds. n/a: FDTD has no perturbed layout.\n")
+            "deviation over seeds. n/a: FDTD has no perturbed layout. csph: the default "
+            "(consistent) form; cspm: the published study's corrective method [E28].\n")
     files = write_table(data.out, "table9", s, markdown(header, lines) + note,
                         "table9: eps_pre, Gaussian pulse")
     files += _figure(s, data.out / "table9")

@@ -8,22 +8,26 @@ from pathlib import Path
 
 import pandas as pd
 
+from ..analysis.candidate_norms import candidate_norms, problem_of
 from ..output.records import write_csv
 from .spec import Study, StudyData
 from .store import CaseStore
 
 
 def load_rows(meta: dict, store: CaseStore) -> pd.DataFrame:
-    """One row per case x output time, in the study's case order, with the study's tags and
-    how the case ran (numba threads, cases running at once), which timing comparisons need."""
+    """One row per case x output time, in the study's case order, with the study's tags, the
+    candidate published norms [E29] and how the case ran (numba threads, cases running at
+    once), which timing comparisons need."""
     rows, missing = [], []
     for case in meta["cases"]:
         rec = store.load(case["key"])
         if rec is None:
             missing.append(case["key"])
             continue
+        pb = problem_of(rec["spec"]["problem"], rec["spec"].get("problem_params", {}))
         for r in rec["rows"]:
             rows.append({"case": case["key"], "status": rec["status"], **case["tags"], **r,
+                         **candidate_norms(r, pb),
                          "code_version": rec["code_version"],
                          "numba_threads": rec["worker"].get("numba_threads"),
                          "concurrency": rec["worker"].get("concurrency")})

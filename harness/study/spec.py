@@ -70,6 +70,8 @@ class Study:
     serial: bool = False
     #: the methods the study runs by default; None: every registered method
     methods: tuple[str, ...] | None = None
+    #: other studies whose records the report reads, from the same results tree
+    reads: tuple[str, ...] = ()
 
     def cases(self, quick: bool, methods: tuple[str, ...] | None = None) -> list[CaseSpec]:
         """The study's cases. ``make_cases`` takes ``(quick, methods)``, or ``(quick)`` for a

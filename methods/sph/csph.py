@@ -24,6 +24,13 @@ step's continuity rate uses it at those same positions. Three forms, by ``correc
 ``divergence``: continuity with the corrected divergence [E15]; momentum its adjoint,
     ``a_i = -sum_j m_j (p_i/rho_i^2 L_i + p_j/rho_j^2 L_j) grad_i W_ij`` (Bonet & Lok 1999):
     energy and momentum conserved, the gradient keeps standard SPH's zeroth-order error.
+``cspm``: the corrective smoothed particle method of Chen, Beraun & Carney (1999), the
+    published study's "corrective method" (Liu & Liu 2003, ch. 5.2) [E28]: both operators
+    corrected per direction, ``L_i = diag(1/M_xx, 1/M_yy)`` (the cross moments neglected), no
+    density diffusion, at the particles with full kernel support; the truncated edge band
+    takes the standard adjoint pair as in ``consistent``, because correcting there diverges
+    (results/csph_forms/). Equal to ``M^{-1}`` where ``M_xy = 0`` (the regular interior), exact
+    only for fields that vary along one axis elsewhere.
 
 Why this pairing, and what each form measures: docs/csph.md.
 Particles whose ``M_i`` is near-singular fall back to ``L_i = I`` (``n_fallback``).
@@ -40,7 +47,7 @@ from ..base import Discretisation
 from ..options import option
 from .solver import SPH, SPHOptions
 
-CORRECTIONS = ("consistent", "gradient", "divergence")
+CORRECTIONS = ("consistent", "gradient", "divergence", "cspm")
 #: delta of the consistent form's density diffusion when the discretisation gives none
 DEFAULT_DIFFUSION = 0.1
 
@@ -51,7 +58,8 @@ class CSPHOptions(SPHOptions):
 
     correction: str = option("consistent", "csph form: consistent (both operators corrected, "
                              "stabilised by density diffusion), gradient or divergence (adjoint "
-                             "pairs)", choices=CORRECTIONS)
+                             "pairs), cspm (the published study's per-direction correction, "
+                             "Chen et al. 1999)", choices=CORRECTIONS)
     diffusion: float | None = option(None, "csph consistent form: delta of the density "
                                      "diffusion (default 0.1)", type=float)
 
@@ -60,8 +68,7 @@ class CSPHOptions(SPHOptions):
         nu = self.diffusion
         if nu is not None and self.correction != "consistent" and nu != 0:
             raise ValueError(f"density diffusion (delta = {nu}) belongs to the consistent csph "
-                             f"form; the {self.correction!r} form is an adjoint pair, stable "
-                             "without it")
+                             f"form; the {self.correction!r} form runs without it")
         if nu is not None and not (0 <= nu < 10):
             raise ValueError(f"csph diffusion delta must lie in [0, 10), got {nu!r}")
 
@@ -84,6 +91,16 @@ class CSPH(SPH):
     #: relative determinant ``det M / (tr M / 2)^2`` below which M_i counts as singular
     min_rel_det = 1e-3
 
+    #: line styles of the forms that studies show as schemes of their own (scheme_label)
+    scheme_styles = {"cspm": {"color": "C4", "marker": "D"}}
+
+    @classmethod
+    def scheme_label(cls, options: dict) -> str:
+        """The name a study shows for a run with these options: ``csph`` for the default
+        (consistent) form, ``cspm`` for the published study's method, ``csph-<form>`` else."""
+        form = options.get("correction") or "consistent"
+        return {"consistent": cls.name, "cspm": "cspm"}.get(form, f"{cls.name}-{form}")
+
     @classmethod
     def diffusion_delta(cls, disc: Discretisation) -> float:
         """The delta the run uses (0 for the adjoint forms)."""
@@ -105,7 +122,7 @@ class CSPH(SPH):
             self.use = np.zeros(n, bool)
             self.g = np.zeros((n, 2))  # corrected gradient of rho' (consistent form)
             self.interior = self.full_support(self.x, self.y, self.kernel.support * self.disc.h)
-            if self.opts.correction != "consistent":  # the adjoint forms correct everywhere
+            if self.opts.correction in ("gradient", "divergence"):  # adjoint: stable anywhere
                 self.interior[:] = True
 
     @staticmethod
@@ -125,10 +142,12 @@ class CSPH(SPH):
                                              self.mass, nl.offsets, nl.nbrs, kid, d.h, med.rho0,
                                              c2, self.min_rel_det, self.interior, self.L,
                                              self.use, self.g, self.fpair, self.acc)
-        elif self.opts.correction == "gradient":  # L_i only: matrices in the same pass
-            csph_ops.acceleration_corrected(self.x, self.y, self.rho, self.vol, nl.offsets,
-                                            nl.nbrs, kid, d.h, med.rho0, c2, self.min_rel_det,
-                                            self.L, self.use, self.fpair, self.ax, self.ay)
+        elif self.opts.correction in ("gradient", "cspm"):  # L_i only: matrices in one pass
+            csph_ops.acceleration_corrected(self.x, self.y, self.rho, self.pterm, self.vol,
+                                            self.mass, nl.offsets, nl.nbrs, kid, d.h, med.rho0,
+                                            c2, self.min_rel_det,
+                                            self.opts.correction == "gradient", self.interior,
+                                            self.L, self.use, self.fpair, self.acc)
         else:  # needs every neighbour's L_j first
             csph_ops.correction_matrices(self.x, self.y, self.vol, nl.offsets, nl.nbrs, kid,
                                          d.h, self.min_rel_det, self.L, self.use, self.fpair)

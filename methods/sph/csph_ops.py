@@ -36,11 +36,14 @@ def correction_matrices(x, y, vol, offsets, nbrs, kid, h, min_rel_det, L, use, f
 
 
 @njit(cache=True, parallel=True)
-def acceleration_corrected(x, y, rho, vol, offsets, nbrs, kid, h, rho0, c2, min_rel_det, L, use,
-                           fpair, ax, ay):
+def acceleration_corrected(x, y, rho, pterm, vol, mass, offsets, nbrs, kid, h, rho0, c2,
+                           min_rel_det, cross, interior, L, use, fpair, acc):
     """[E13] and [E16] with the corrected gradient [E14] in one pass over the pairs:
-    ``a_i = -(1/rho_i) L_i sum_j V_j (p'_j - p'_i) grad_i W_ij``, ``p' = c0^2 rho'``.
-    Stores L and ``fpair[k] = F_ij`` (used by the next continuity rate at the same positions)."""
+    ``a_i = -(1/rho_i) L_i sum_j V_j (p'_j - p'_i) grad_i W_ij``, ``p' = c0^2 rho'``, where
+    ``interior[i]``; elsewhere ``L_i = I`` and the standard symmetric [E8] (pterm = p'/rho^2).
+    ``cross`` False drops the cross moment ``M_xy`` (CSPM [E28]: ``L_i = diag(1/M_xx, 1/M_yy)``).
+    Stores L and ``fpair[k] = F_ij`` (used by the next continuity rate at the same positions);
+    the acceleration is one (2, n) array ``acc`` (see :func:`acceleration_consistent`)."""
     for i in prange(x.size):
         mxx = 0.0
         mxy = 0.0
@@ -49,8 +52,9 @@ def acceleration_corrected(x, y, rho, vol, offsets, nbrs, kid, h, rho0, c2, min_
         sy = 0.0
         xi, yi = x[i], y[i]
         pi_ = c2 * rho[i]
-        fill_f(x, y, xi, yi, nbrs, uint64(offsets[i]), uint64(offsets[i + 1]), kid, h, fpair)
-        for k in range(uint64(offsets[i]), uint64(offsets[i + 1])):
+        k0, k1 = uint64(offsets[i]), uint64(offsets[i + 1])
+        fill_f(x, y, xi, yi, nbrs, k0, k1, kid, h, fpair)
+        for k in range(k0, k1):
             j = uint64(nbrs[k])
             dx, dy, fk = xi - x[j], yi - y[j], fpair[k]
             f = vol[j] * fk
@@ -58,11 +62,19 @@ def acceleration_corrected(x, y, rho, vol, offsets, nbrs, kid, h, rho0, c2, min_
             c = (c2 * rho[j] - pi_) * f
             sx += c * dx
             sy += c * dy
+        if not interior[i]:  # a truncated edge: the standard adjoint pair [E8]/[E6]
+            _store_identity(i, L, use)
+            tx, ty = momentum_sum(x, y, xi, yi, pterm[i], pterm, mass, nbrs, k0, k1, fpair)
+            acc[0, i] = -tx
+            acc[1, i] = -ty
+            continue
+        if not cross:
+            mxy = 0.0
         lxx, lxy, lyy = _store_inverse(i, mxx, mxy, myy, min_rel_det, L, use)
         gx, gy = _sym_mul(lxx, lxy, lyy, sx, sy)
         inv_rho = 1.0 / (rho0 + rho[i])
-        ax[i] = -inv_rho * gx
-        ay[i] = -inv_rho * gy
+        acc[0, i] = -inv_rho * gx
+        acc[1, i] = -inv_rho * gy
 
 
 @njit(cache=True, parallel=True)

@@ -35,10 +35,13 @@ def linear_operators(delta, seed=0, kernel="cubic", h_ratio=1.44):
     # ... but the densities are fixed above; the operators take p' = c2 rho' from rho, so
     # build the momentum rate from a second density array carrying the linear pressure.
     rho_p = lin / c2
-    ax, ay = np.empty(n), np.empty(n)
+    acc = np.empty((2, n))
+    ax, ay = acc
     L2, use2 = np.empty((n, 3)), np.empty(n, bool)
-    csph_ops.acceleration_corrected(x, y, rho_p, vol, off, nb, kid, h, rho0, c2, 1e-3, L2, use2,
-                                    fpair, ax, ay)
+    pterm_p = np.empty(n)
+    sph_ops.particle_terms(rho_p, mass, rho0, c2, np.empty(n), pterm_p)
+    csph_ops.acceleration_corrected(x, y, rho_p, pterm_p, vol, mass, off, nb, kid, h, rho0, c2,
+                                    1e-3, True, np.ones(n, bool), L2, use2, fpair, acc)
     assert np.array_equal(L, L2) and np.array_equal(use, use2)  # fused pass, same matrices
     grad = -(rho0 + rho_p)[:, None] * np.column_stack([ax, ay])
     G = np.array([[0.3, 0.5], [-0.2, 0.9]])
@@ -93,6 +96,84 @@ def test_corrected_operators_exact_for_linear_fields(delta, kernel):
     err_sph = np.linalg.norm(r["grad_sph"] - r["g"], axis=1) / gn
     assert np.max(err_sph[r["edge"]]) > 0.1
     assert np.max(np.abs(r["div_sph"] - r["trG"])[r["edge"]]) > 0.1 * abs(r["trG"])
+
+
+def cspm_operators(delta, seed=3, dx=0.1, h_ratio=1.44, vol_jitter=0.1):
+    """CSPM [E28] (``cross`` False) and the full-matrix correction (``cross`` True) of the
+    gradient of p' = c2 rho' and of the divergence, every particle corrected (interior all
+    True) on a square patch, volumes ``dx^2 (1 + U(-vol_jitter, vol_jitter))``."""
+    rho0, c2 = 1.2, 2.0
+    h = h_ratio * dx
+    x, y = regular_lattice(Domain(0, 2, 0, 2), dx)
+    if delta:
+        x, y = perturb(x, y, np.ones(x.size, bool), delta, dx, seed)
+    off, nb = build_csr(x, y, 2 * h)
+    kid, n = KERNELS["cubic"].kid, x.size
+    mass = np.full(n, rho0 * dx * dx)
+    vol = dx * dx * np.random.default_rng(seed).uniform(1 - vol_jitter, 1 + vol_jitter, n)
+
+    def grad(p, cross):
+        rho = p / c2
+        acc, L, use, pterm = np.empty((2, n)), np.empty((n, 3)), np.empty(n, bool), np.empty(n)
+        sph_ops.particle_terms(rho, mass, rho0, c2, np.empty(n), pterm)
+        fpair = np.empty(off[-1])
+        csph_ops.acceleration_corrected(x, y, rho, pterm, vol, mass, off, nb, kid, h, rho0, c2,
+                                        1e-3, cross, np.ones(n, bool), L, use, fpair, acc)
+        return -(rho0 + rho)[:, None] * acc.T, L, fpair
+
+    def div(u, v, cross):
+        _, L, fpair = grad(np.zeros(n), cross)
+        out = np.empty(n)
+        csph_ops.continuity_rate(x, y, u, v, np.zeros(n), vol, off, nb, fpair, rho0, False, L,
+                                 np.zeros((n, 2)), 0.0, np.arange(n), out)
+        return -out / rho0
+
+    return x, y, grad, div
+
+
+@pytest.mark.parametrize("delta", [0.05, 0.10])
+def test_cspm_exact_for_fields_varying_along_one_axis(delta):
+    """On perturbed layouts CSPM's x-derivative is exact for f = a + b x and its
+    y-derivative for f = a + c y, at every particle, edges and corners included (the diagonal
+    moments are positive wherever a particle has a neighbour off its own row or column);
+    the derivative across the field's direction, and a field varying along both axes, show the
+    neglected cross moment: an O(1) relative error that the full matrix does not have."""
+    x, y, grad, div = cspm_operators(delta)
+    b, c = 0.7, -0.4
+    gx, _, _ = grad(3.0 + b * x, False)
+    gy, _, _ = grad(3.0 + c * y, False)
+    assert np.max(np.abs(gx[:, 0] - b)) <= 1e-12 * abs(b)
+    assert np.max(np.abs(gy[:, 1] - c)) <= 1e-12 * abs(c)
+    assert np.max(np.abs(div(b * x, np.zeros_like(x), False) - b)) <= 1e-12 * abs(b)
+    assert np.max(np.abs(div(np.zeros_like(x), c * y, False) - c)) <= 1e-12 * abs(c)
+    # the cross terms: d(b x)/dy = b M_yx / M_yy != 0, and the full matrix gets it right
+    assert np.max(np.abs(gx[:, 1])) > 1e-2 * abs(b)
+    both, _, _ = grad(3.0 + b * x + c * y, False)
+    full, _, _ = grad(3.0 + b * x + c * y, True)
+    assert np.max(np.abs(both - [b, c])) > 1e-2 * abs(c)
+    assert np.max(np.abs(full - [b, c])) <= 1e-12 * abs(b)
+
+
+def test_cspm_equals_the_full_matrix_on_the_regular_interior():
+    """Where the lattice is symmetric about a particle, ``M_xy`` vanishes up to the round-off
+    of its sum, so CSPM's operators equal the full-matrix correction's to round-off (not
+    bitwise: the sum of the cancelling terms of ``M_xy`` is a few ulps, not zero); at the
+    edges, where the support is one-sided, they differ at the corners. Uniform volumes: in a
+    run ``V_j = m_j / rho_j`` varies by ``rho'/rho0`` (about 1e-5 for the Gaussian), and so does
+    ``M_xy / M_xx``."""
+    x, y, grad, div = cspm_operators(0.0, vol_jitter=0.0)
+    rng = np.random.default_rng(1)
+    p = np.sin(1.3 * x + 0.4) * np.cos(0.8 * y) + rng.normal(0, 0.1, x.size)
+    interior = np.minimum.reduce([x, 2 - x, y, 2 - y]) >= 2 * 1.44 * 0.1 + 1e-9
+    g_cspm, L_cspm, _ = grad(p, False)
+    g_full, L_full, _ = grad(p, True)
+    scale = np.max(np.abs(g_full[interior]))
+    assert np.max(np.abs(g_cspm - g_full)[interior]) <= 1e-13 * scale
+    assert np.max(np.abs(L_full[interior, 1])) <= 1e-13 * np.max(L_full[interior, 0])
+    assert np.max(np.abs(g_cspm - g_full)[~interior]) > 1e-6 * scale  # the corners
+    u, v = np.cos(x) * y, np.sin(y - x)
+    d_cspm, d_full = div(u, v, False), div(u, v, True)
+    assert np.max(np.abs(d_cspm - d_full)[interior]) <= 1e-13 * np.max(np.abs(d_full))
 
 
 def run(method, dx, t_out, **kw):
@@ -180,7 +261,7 @@ def test_less_sensitive_to_perturbation_than_sph():
 
 def test_bad_correction_refused():
     g = GaussianPulse()
-    with pytest.raises(ValueError, match="valid choices: consistent, gradient, divergence"):
+    with pytest.raises(ValueError, match="valid choices: consistent, gradient, divergence, cspm"):
         get_method("csph")(g, resolve_discretisation(g, correction="both"))
     with pytest.raises(ValueError, match="belongs to the consistent csph form"):
         get_method("csph")(g, resolve_discretisation(g, correction="gradient", diffusion=0.1))

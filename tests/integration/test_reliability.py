@@ -20,7 +20,6 @@ from . import spec_anova
 
 ROOT = Path(__file__).resolve().parents[2]
 #: the published tables, inside the repository (tests/fixtures/README.md: what, from where)
-FIXTURES = ROOT / "tests" / "fixtures"
 
 hostile_number = st.one_of(
     st.sampled_from(["0", "-1", "nan", "inf", "-inf", "1e308", "1e-308", "abc", "", "0x10",
@@ -111,7 +110,7 @@ def test_anova_on_the_fixture_and_on_bad_files(tmp_path, capsys):
     (:mod:`.spec_anova`), to the 10 digits it is written with, so a 1 % error in any sum of
     squares, dof, F, p or percentage fails; the printed table names each source and the
     significant ones. A missing column is refused, naming the columns, and writes nothing."""
-    fx = FIXTURES / "taguchi_table4_pre.csv"
+    fx = ROOT / "harness" / "published" / "taguchi_table4_pre.csv"
     assert fx.is_file(), f"fixture missing: {fx}"
     out = tmp_path / "ok"
     assert main(["anova", str(fx), "--response", "eps_pre_e3", "--out", str(out)]) == 0

@@ -185,7 +185,7 @@ COMMITTED = sorted(p.parent.name for p in (ROOT / "results").glob("*/meta.json")
 
 
 FULL_SIZE = ("table9", "convergence", "snapshots", "cputime", "taguchi", "sweep-cfl",
-             "sweep-ratio", "sweep-dx")
+             "sweep-ratio", "sweep-dx", "published")
 
 
 @pytest.mark.parametrize("name", FULL_SIZE)
@@ -215,9 +215,11 @@ def test_report_reproduces_committed_tables(name, tmp_path):
     meta = json.loads((src / name / "meta.json").read_text())
     assert meta["quick"] is False and meta["status"] == "finished"
     work = tmp_path / "results"
-    shutil.copytree(src / name, work / name)
-    store = (src / name / meta["store"]).resolve()
-    shutil.copytree(store, (work / name / meta["store"]).resolve(), dirs_exist_ok=True)
+    for study in (name, *STUDIES[name].reads):  # and the studies its report reads
+        shutil.copytree(src / study, work / study)
+        m = json.loads((src / study / "meta.json").read_text())
+        store = (src / study / m["store"]).resolve()
+        shutil.copytree(store, (work / study / m["store"]).resolve(), dirs_exist_ok=True)
     report_study(work / name, STUDIES)
     tables = [p for p in (src / name).iterdir() if p.suffix in (".csv", ".md")]
     assert len(tables) >= 2

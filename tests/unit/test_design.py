@@ -10,8 +10,8 @@ import pytest
 from harness.cli import anova as anova_cmd
 from harness.analysis.design import L27Design, anova, column_ss, optimum, read_responses, two_way_means
 
-#: the published tables, inside the repository (tests/fixtures/README.md: what, from where)
-FIXTURES = Path(__file__).resolve().parents[1] / "fixtures"
+#: the published tables, inside the package (harness/published/README.md: what, from where)
+FIXTURES = Path(__file__).resolve().parents[2] / "harness" / "published"
 PRE = FIXTURES / "taguchi_table4_pre.csv"
 PUBLISHED = FIXTURES / "taguchi_table5_anova.csv"
 
