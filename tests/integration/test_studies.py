@@ -52,15 +52,18 @@ def test_table9_quick_has_every_row(table9_ref):
     assert (rows["status"] == "done").all()
     spec = STUDIES["table9"].cases(True)
     assert len(rows) == 2 * len(spec)  # two output times per case
-    for m in ("sph", "csph", "fdtd"):
+    form = rows.correction.fillna("")  # csph runs its default form and the published cspm
+    for m, f in (("sph", ""), ("csph", "consistent"), ("csph", "cspm"), ("fdtd", "")):
         for dx in (0.32, 0.24):
             for d in ((0.0,) if m == "fdtd" else (0.0, 0.05, 0.10)):
                 for t in (0.02, 0.04):
-                    sel = rows[(rows.method == m) & (rows.dx == dx) & (rows.delta == d) & (rows.t == t)]
-                    assert len(sel) == (1 if d == 0 else 2), (m, dx, d, t)
+                    sel = rows[(rows.method == m) & (form == f) & (rows.dx == dx)
+                               & (rows.delta == d) & (rows.t == t)]
+                    assert len(sel) == (1 if d == 0 else 2), (m, f, dx, d, t)
     # the table is the mean / sample std over seeds of the tidy rows, recomputed here
     tab = pd.read_csv(table9_ref / "table9.csv")
-    sel = rows[(rows.method == "csph") & (rows.dx == 0.24) & (rows.delta == 0.10) & (rows.t == 0.04)]
+    sel = rows[(rows.method == "csph") & (form == "consistent") & (rows.dx == 0.24)
+               & (rows.delta == 0.10) & (rows.t == 0.04)]
     r = tab[(tab.method == "csph") & (tab.dx == 0.24) & (tab.delta == 0.10) & (tab.t == 0.04)].iloc[0]
     assert r.eps_pre_mean == pytest.approx(np.mean(sel.eps_pre), rel=1e-9)
     assert r.eps_pre_std == pytest.approx(np.std(sel.eps_pre, ddof=1), rel=1e-6)
@@ -78,10 +81,11 @@ def test_convergence_quick(tmp_path):
     assert time.perf_counter() - t0 < 180
     rows = pd.read_csv(out / "runs.csv")
     assert (rows["status"] == "done").all()
-    assert len(rows) == 2 * (2 * 3 * 3 + 3)  # (sph, csph) x 3 layouts x 3 dx + fdtd x 3 dx
+    assert len(rows) == 2 * (3 * 3 * 3 + 3)  # (sph, csph, cspm) x 3 layouts x 3 dx + fdtd x 3 dx
     orders = pd.read_csv(out / "orders.csv")
     for o in orders.itertuples():  # the fit, recomputed from the tidy rows
-        g = rows[(rows.method == o.method) & (rows.delta == o.delta) & (rows.t == o.t)]
+        scheme = rows.method.where(rows.correction.fillna("") != "cspm", "cspm")
+        g = rows[(scheme == o.method) & (rows.delta == o.delta) & (rows.t == o.t)]
         slope = np.polyfit(np.log(g.dx), np.log(g.eps_pre), 1)[0]
         assert o.order == pytest.approx(slope, rel=1e-8)
     # Yee is second order; these coarse levels (2-8 points per pulse half-width) are not yet

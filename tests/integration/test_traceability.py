@@ -148,7 +148,8 @@ def _t9_sd_rel():
 
 def _t9_drift(dx, delta, stat):
     r = csv("table9/runs.csv")
-    s = r[(r.method == "csph") & (r.dx == dx) & (r.delta == delta) & ((r.t - 0.04).abs() < 1e-9)]
+    s = r[(r.method == "csph") & (r.correction == "consistent") & (r.dx == dx)
+          & (r.delta == delta) & ((r.t - 0.04).abs() < 1e-9)]
     return float(getattr(s.momentum_drift_rel, stat)())
 
 
@@ -287,8 +288,8 @@ DERIVED = [
      lambda: (js("table9/meta.json")["versions"]["numba"],
               js("table9/meta.json")["versions"]["numpy"])),
     # durations of the committed runs
-    (RESULTS, "(32 cases, {:.1f} min on 2 cores: `started`", lambda: (minutes("table9"),)),
-    (RESULTS, "then the other 23 ({:.1f} min on 2 cores: `started`", lambda: (minutes("convergence"),)),
+    (RESULTS, "(22 cases, {:.1f} min on 2 cores: `started`", lambda: (minutes("table9"),)),
+    (RESULTS, "in a run of {:.1f} min on 2 cores (`started`", lambda: (minutes("convergence"),)),
     (RESULTS, "h/dx 1.44; {:.2f} min on 2 cores after the SPH speed work", lambda: (minutes("snapshots"),)),
     (RESULTS, "(35 cases, {:.1f} min: `started`", lambda: (minutes("cputime"),)),
     (RESULTS, "add up to {:.1f} min", lambda: (csv("cputime/cputime.csv").wall_total_s.sum() / 60,)),
