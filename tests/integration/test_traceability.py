@@ -66,8 +66,10 @@ def half_unit(s: str) -> float:
 
 
 def shows(value: float, printed: str) -> bool:
-    """``value`` rounds to ``printed`` at the printed precision (absolute values)."""
-    return abs(abs(value) - float(printed)) <= half_unit(printed) * (1 + 1e-9)
+    """``value`` rounds to ``printed`` at the printed precision (absolute values, unless the
+    printed number carries its sign)."""
+    v = value if printed.startswith("-") else abs(value)
+    return abs(v - float(printed)) <= half_unit(printed.lstrip("-")) * (1 + 1e-9)
 
 
 def sci(value: float, decimals: int) -> str:
@@ -256,7 +258,7 @@ DERIVED = [
     (RESULTS, "csph (consistent) {:.2f} regular and {:.2f} at 10 %; sph {:.2f} and {:.2f}",
      lambda: (forms_order("csph (consistent)", "regular"), forms_order("csph (consistent)", "10%"),
               forms_order("sph", "regular"), forms_order("sph", "10%"))),
-    (RESULTS, "({} runs, {:.0f} s of CPU on one thread",
+    (RESULTS, "({} runs, {:.0f} s of CPU on two threads",
      lambda: (len(csv("csph_forms/summary.csv")), js("csph_forms/meta.json")["cpu_s"])),
     (RESULTS, "(energy -{:.1f} % by 0.04 s at dx 0.12 and -{:.1f} % at dx 0.24",
      lambda: (100 * (1 - forms("consistent", 0.12, "regular", "e_rel_0_04")),
@@ -287,6 +289,15 @@ DERIVED = [
     (RESULTS, "Machine: 2 vCPU, numba {}, numpy {}, float64",
      lambda: (js("table9/meta.json")["versions"]["numba"],
               js("table9/meta.json")["versions"]["numpy"])),
+    (RESULTS, "eps_pre 2.08-12.9x (median {:.2f}), `eps_pre_l2n` 0.123-0.766x (median {:.3f}), "
+              "`eps_pre_dom` 0.556-3.46x (median {:.2f})",
+     lambda: tuple(float(csv("published/taguchi.csv")[f"ratio_{n}"].median())
+                   for n in ("eps_pre", "eps_pre_l2n", "eps_pre_dom"))),
+    (CSPH_DOC, "a 10 % error {:.1f} times its regular one at dx 0.06",
+     lambda: (float(csv("published/trend.csv").query(
+         "source == 'published sph_corrective' and time == 't1' and dx == 0.06")
+         .over_regular_10.iloc[0]),)),
+    (RESULTS, "sensitivity cases, {:.1f} min on 2 cores;", lambda: (minutes("published"),)),
     # durations of the committed runs
     (RESULTS, "(22 cases, {:.1f} min on 2 cores: `started`", lambda: (minutes("table9"),)),
     (RESULTS, "in a run of {:.1f} min on 2 cores (`started`", lambda: (minutes("convergence"),)),
@@ -453,6 +464,15 @@ TRACEABLE = [
      ["bench/levers.json"], [], (1e-6,)),
     (RESULTS, "- Memory (fresh process", "`test_stepping_allocates_nothing`).",
      ["bench/bench.json"], ["190"], (1,)),
+    (RESULTS, "| published | reproduced? | measured |", "the side by side reports all three.",
+     ["published/agreement.csv", "published/sensitivity.csv", "published/trend.csv",
+      "published/taguchi.csv", "published/anova.csv", "published/sweeps.csv",
+      "published/table9.csv", "../harness/published/table9_published.csv",
+      "../harness/published/taguchi_table5_anova.csv", "../harness/published/sweeps_published.csv"],
+     ["1.5", "1.44", "1e-20", "4.90", "0.219", "1.24", "4.8"], (1,)),
+    (CSPH_DOC, "The diagonal moments are positive", "(`results/published/trend.csv`).",
+     ["csph_forms/summary.csv", "convergence/convergence.csv"], ["0.24", "0.06", "0.04", "0.045",
+                                                                "0.03", "2e-4", "4.8"], (1,)),
     (RESULTS, "- The CI speed guard", "against the 2x limit.", [],
      ["0.86", "0.98", "0.92", "1.84", "1.80", "1.85", "0.82", "1.31"], (1,)),
 ]
@@ -566,7 +586,7 @@ def test_results_table9_table_is_table9_csv():
     rows = _table((ROOT / RESULTS).read_text(), "| method | t (s) | dx 0.12 regular")
     cols = [(0.12, "regular"), (0.12, "5%"), (0.12, "10%"),
             (0.06, "regular"), (0.06, "5%"), (0.06, "10%")]
-    assert len(rows) == 7
+    assert len(rows) == 9  # sph, csph, cspm, fdtd at two times
     for method, t, *cells in rows[1:]:
         for (dx, layout), cell in zip(cols, cells):
             if cell == "n/a":
@@ -583,7 +603,7 @@ def test_results_convergence_table_is_orders_and_convergence_csv():
     rows = _table((ROOT / RESULTS).read_text(), "| method | layout | order at 0.02 s")
     orders, conv = csv("convergence/orders.csv"), csv("convergence/convergence.csv")
     deltas = {"regular": 0.0, "5 %": 0.05, "10 %": 0.1}
-    assert len(rows) == 8
+    assert len(rows) == 11  # sph, csph, cspm on 3 layouts, fdtd
     for method, layout, o2, o4, eps in rows[1:]:
         delta = deltas[layout]
         for t, printed in ((0.02, o2), (0.04, o4)):
@@ -598,6 +618,8 @@ def test_results_convergence_table_is_orders_and_convergence_csv():
                 for pair in part.split(","):
                     d, v = (x.strip() for x in pair.split(":"))
                     assert shows(float(c[float(d)]), v), (method, d, v)
+            elif part == "diverged":
+                assert np.isnan(c[dx]), (method, layout, dx)
             else:
                 assert shows(float(c[dx]), part), (method, layout, dx, part)
 
