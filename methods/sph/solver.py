@@ -18,7 +18,10 @@ from ..base import Discretisation, Fields, Method, Samples, timed
 from ..options import MethodOptions, option
 from .kernels import KERNELS, get_kernel
 from ..layouts import perturb, regular_lattice
+from . import wall_ops
 from .neighbours import NeighbourList, cell_order
+from .wall_layouts import Cloud, cut_lattice, fitted, perturb_in_fluid, wall_layers
+from .walls import WALLS, Walls, lattice_kernel_sum, mirror_sources
 
 CONTINUITY_FORMS = ("rho", "rho0")
 
@@ -29,6 +32,8 @@ class SPHOptions(MethodOptions):
 
     kernel: str = option("cubic", "SPH kernel", choices=tuple(KERNELS))
     continuity: str = option("rho", "SPH continuity form: rho or rho0", choices=CONTINUITY_FORMS)
+    sph_wall: str = option("dummy", "SPH/CSPH rigid walls: dummy (fixed wall particles, Adami et "
+                           "al. 2012) or mirror (ghost particles)", choices=WALLS)
 
 
 class ParticleBoundary:
@@ -93,7 +98,8 @@ class SPH(Method):
     """
 
     name = "sph"
-    layouts = ("regular", "perturbed")
+    #: fitted: layers parallel to the walls of the problem's obstacles [E37]
+    layouts = ("regular", "perturbed", "fitted")
     Options = SPHOptions
     style = {"color": "C0", "marker": "o"}
     #: skin of the neighbour list in units of dx [E11]
@@ -137,21 +143,40 @@ class SPH(Method):
         pb, d = self.problem, self.disc
         med = pb.medium
         self.kernel = KERNELS[self.opts.kernel]
-        x, y = regular_lattice(pb.domain, d.dx)
+        geo = pb.geometry
+        if d.layout == "fitted" and not geo.obstacles:
+            raise ValueError(f"the fitted layout follows walls; problem {pb.name!r} has none "
+                             "(use regular or perturbed)")
+        if not geo.obstacles:
+            x, y = regular_lattice(pb.domain, d.dx)
+            vol, band = np.full(x.size, d.dx**2), np.zeros(x.size, bool)
+        elif d.layout == "fitted":
+            cloud, band = fitted(pb.domain, geo, d.dx)
+            x, y, vol = cloud.x, cloud.y, cloud.vol
+        else:
+            x, y = cut_lattice(pb.domain, geo, d.dx)
+            vol, band = np.full(x.size, d.dx**2), np.zeros(x.size, bool)
         self.bnd = ParticleBoundary(pb, x, y, d.dx)
         if d.layout == "perturbed":
-            x, y = perturb(x, y, self.bnd.movable, d.delta, d.dx, d.seed)
+            x, y = (perturb_in_fluid(x, y, self.bnd.movable, d.delta, d.dx, d.seed, geo)
+                    if geo.obstacles else perturb(x, y, self.bnd.movable, d.delta, d.dx, d.seed))
         # cell order gives memory locality in the pair loops
         order = cell_order(x, y, self.kernel.support * d.h)
         x, y = np.ascontiguousarray(x[order]), np.ascontiguousarray(y[order])
+        vol, band = vol[order], band[order]
         self.bnd.permute(order)
         self.bnd.pair_ghosts(x, y)
+        self.n_fluid = x.size
+        self.walls = self._wall_particles(x, y, vol) if geo.obstacles else None
+        if self.walls is not None:
+            x = np.concatenate([x, self.walls.x0])
+            y = np.concatenate([y, self.walls.y0])
+            vol = np.concatenate([vol, self._wall_vol])
         self._driven, self._src, self._dst = self.bnd.driven, self.bnd.src, self.bnd.dst
         # rates only where the boundaries do not overwrite them (ghosts are half a plane wave)
         self._active = np.flatnonzero(self.bnd.movable).astype(np.int64)
         self.x, self.y = x, y
         n = x.size
-        self.mass = np.full(n, med.rho0 * d.dx**2)
         e0 = pb.exact(x, y, 0.0)
         self.rho = np.ascontiguousarray(e0.rho)
         self.u, self.v = np.ascontiguousarray(e0.u), np.ascontiguousarray(e0.v)
@@ -161,14 +186,65 @@ class SPH(Method):
         self.ax, self.ay = self.acc
         with timed(self.timings, "neighbour"):
             self.nl = NeighbourList(x, y, self.kernel.support * d.h, self.skin_factor * d.dx)
+        if band.any():  # the fitted layout's blend band: volumes from the number density
+            self._blend_volumes(vol, np.flatnonzero(band).astype(np.int64))
+        self.mass = med.rho0 * vol if geo.obstacles else np.full(n, med.rho0 * d.dx**2)
         self._on_rebuild()
+        self._walls_density()
+        self._walls_velocity()
         # [E10] Euler half step: u^{1/2} = u^0 + dt/2 a(rho'^0, x^0)
         self._acceleration()
         sph_ops.kick(self.u, self.v, self.ax, self.ay, 0.5 * d.dt)
         self._impose_velocity(0.5 * d.dt)
-        self.info = {"n_points": int(n), "mean_neighbours": self.nl.mean_neighbours,
+        self.info = {"n_points": int(self.n_fluid), "mean_neighbours": self.nl.mean_neighbours,
                      "pairs": int(self.nl.offsets[-1]), "n_driven": int(self._driven.size),
                      "n_copied": int(self._dst.size)}
+        if self.walls is not None:
+            self.info["n_wall"] = self.walls.size
+
+    def _wall_particles(self, x: np.ndarray, y: np.ndarray, vol: np.ndarray) -> Walls:
+        """The walls of the option ``sph_wall`` for the fluid particles (x, y); their volumes
+        in ``_wall_vol`` (a ghost has its fluid particle's)."""
+        pb, d = self.problem, self.disc
+        geo = pb.geometry
+        reach = self.kernel.support * d.h + self.skin_factor * d.dx
+        if self.opts.sph_wall == "mirror":
+            src, of = mirror_sources(geo, x, y, reach)
+            gx, gy = np.empty(src.size), np.empty(src.size)
+            for i, ob in enumerate(geo.obstacles):
+                sel = of == i
+                gx[sel], gy[sel] = ob.shape.mirror(x[src[sel]], y[src[sel]])
+            cloud = Cloud(gx, gy, vol[src], of)
+        else:
+            cloud = wall_layers(pb.domain, geo, d.dx, reach, d.layout == "fitted")
+            src = None
+        order = cell_order(cloud.x, cloud.y, self.kernel.support * d.h) if cloud.x.size else \
+            np.zeros(0, np.int64)
+        cloud = cloud.take(order)
+        self._wall_vol = cloud.vol
+        return Walls(self.opts.sph_wall, geo, x.size, cloud, None if src is None else src[order])
+
+    def _blend_volumes(self, vol: np.ndarray, band: np.ndarray) -> None:
+        """``V_i = dx^2 S_lattice / S_i`` in the blend band, ``S_i = sum_j W_ij`` over every
+        particle (walls included) and ``S_lattice`` its value on the regular lattice, so that
+        the estimate is dx^2 where the layout is regular [E37]; ghosts take their fluid
+        particle's new volume."""
+        d = self.disc
+        s = np.empty(band.size)
+        wall_ops.kernel_sums(self.x, self.y, self.nl.offsets, self.nl.nbrs, self.kernel.kid,
+                             d.h, band, s)
+        vol[band] = d.dx**2 * lattice_kernel_sum(self.kernel, d.h, d.dx) / s
+        if self.walls is not None and self.walls.kind == "mirror":
+            vol[self.walls.idx] = vol[self.walls.src]
+
+    def _walls_density(self) -> None:
+        if self.walls is not None:
+            self.walls.density(self.x, self.y, self.rho, self.nl, self.kernel.kid, self.disc.h)
+
+    def _walls_velocity(self) -> None:
+        if self.walls is not None:
+            self.walls.velocity(self.x, self.y, self.u, self.v, self.nl, self.kernel.kid,
+                                self.disc.h)
 
     def _on_rebuild(self) -> None:
         """Quantities that live with the neighbour list: ``F_ij`` per entry (8 B a pair,
@@ -215,8 +291,11 @@ class SPH(Method):
         """rho'^{n+1} = rho'^n + dt D(u^{n+1/2}, x^n); x^{n+1} = x^n + dt u^{n+1/2};
         u^{n+3/2} = u^{n+1/2} + dt a(rho'^{n+1}, x^{n+1})  [E10]."""
         dt = self.disc.dt
+        self._walls_velocity()
         self._continuity()
         sph_ops.drift(self.x, self.y, self.rho, self.u, self.v, self.drho, dt)
+        if self.walls is not None:
+            self.walls.place(self.x, self.y)
         self.step += 1
         t1 = self.step * dt
         self._impose_density(t1)
@@ -226,6 +305,7 @@ class SPH(Method):
             with timed(self.timings, "neighbour"):
                 self.nl.build(self.x, self.y)
             self._on_rebuild()
+        self._walls_density()
         self._acceleration()
         sph_ops.kick(self.u, self.v, self.ax, self.ay, dt)
         self._impose_velocity(t1 + 0.5 * dt)
@@ -241,26 +321,31 @@ class SPH(Method):
         self.info["neighbour_builds"] = self.nl.builds
 
     def fields(self) -> Fields:
-        """Fields at t_n with synchronised velocities ``u^n = u^{n+1/2} - dt/2 a^n`` [E10]."""
-        dt, c0 = self.disc.dt, self.problem.medium.c0
+        """Fields of the fluid particles at t_n with synchronised velocities
+        ``u^n = u^{n+1/2} - dt/2 a^n`` [E10] (wall particles are not part of the answer)."""
+        dt, c0, nf = self.disc.dt, self.problem.medium.c0, self.n_fluid
         tn = self.step * dt
         u = self.u - 0.5 * dt * self.ax
         v = self.v - 0.5 * dt * self.ay
         self._impose_velocity(tn, u, v)
-        x, y = self.x.copy(), self.y.copy()
-        p = self.rho * c0**2
+        u, v = u[:nf], v[:nf]
+        x, y = self.x[:nf].copy(), self.y[:nf].copy()
+        p = self.rho[:nf] * c0**2
         return Fields(step=self.step, t=tn, p=Samples(x, y, tn, p), u=Samples(x, y, tn, u),
-                      v=Samples(x, y, tn, v), rho=Samples(x, y, tn, self.rho.copy()))
+                      v=Samples(x, y, tn, v), rho=Samples(x, y, tn, self.rho[:nf].copy()))
 
     def energy(self) -> float:
-        """Acoustic energy ``sum V_i (p'_i^2/(2 rho0 c0^2) + rho0 |u_i|^2/2)`` at t_n
-        (synchronised velocities), what the adjoint pair [E6]/[E8] conserves up to O(dt^2)."""
-        med = self.problem.medium
+        """Acoustic energy of the fluid ``sum V_i (p'_i^2/(2 rho0 c0^2) + rho0 |u_i|^2/2)`` at
+        t_n (synchronised velocities), what the adjoint pair [E6]/[E8] conserves up to O(dt^2)."""
+        med, nf = self.problem.medium, self.n_fluid
         f = self.fields()
-        vol = self.mass / (med.rho0 + self.rho)
+        vol = self.mass[:nf] / (med.rho0 + self.rho[:nf])
         return float(np.sum(vol * (f.p.values**2 / (2 * med.rho0 * med.c0**2)
                                    + 0.5 * med.rho0 * (f.u.values**2 + f.v.values**2))))
 
     def momentum(self) -> np.ndarray:
-        """Total momentum ``sum m_i u_i`` at the half step (what [E8] conserves exactly)."""
-        return np.array([np.sum(self.mass * self.u), np.sum(self.mass * self.v)])
+        """Total momentum of the fluid ``sum m_i u_i`` at the half step (what [E8] conserves
+        exactly without walls)."""
+        nf = self.n_fluid
+        return np.array([np.sum(self.mass[:nf] * self.u[:nf]),
+                         np.sum(self.mass[:nf] * self.v[:nf])])
