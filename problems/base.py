@@ -95,8 +95,11 @@ class Problem(ABC):
         return self.exact(x, y, 0.0)
 
     @abstractmethod
-    def error_region(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """Boolean mask of the points over which errors [E24] are taken."""
+    def error_region(self, x: np.ndarray, y: np.ndarray, t: float | None = None) -> np.ndarray:
+        """Boolean mask of the points over which errors [E24] are taken at time ``t``.
+
+        ``t`` is the samples' time (None: the last output time); problems whose region does
+        not depend on time ignore it."""
 
     def describe(self) -> dict:
         """Parameters of this problem instance, for run records."""

@@ -73,7 +73,9 @@ class GaussianPulse(Problem):
     output_times = (0.02, 0.04)
     defaults = Defaults(dx=0.12, h_ratio=1.44, cfl=0.1)
 
-    def error_region(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    def error_region(self, x: np.ndarray, y: np.ndarray,
+                     t: float | None = None) -> np.ndarray:
+        # the region does not depend on time
         return np.ones(np.shape(x), dtype=bool)
 
     def _table(self, t: float, r_max: float) -> tuple[BPoly, BPoly]:

@@ -54,5 +54,7 @@ class PlaneWave(Problem):
         return ExactFields(p=p, u=p / (self.rho0 * self.c0), v=np.zeros_like(p),
                            rho=p / self.c0**2)
 
-    def error_region(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    def error_region(self, x: np.ndarray, y: np.ndarray,
+                     t: float | None = None) -> np.ndarray:
+        # the region does not depend on time
         return (x > 5.0) & (x < 10.0) & (y > 0.1) & (y < 0.4)

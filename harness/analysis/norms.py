@@ -9,7 +9,7 @@ from problems import Problem
 
 def _diff(problem: Problem, s: Samples, name: str) -> np.ndarray:
     """Computed minus exact at the samples' own points and time, inside the error region."""
-    mask = problem.error_region(s.x, s.y)
+    mask = problem.error_region(s.x, s.y, s.t)
     exact = getattr(problem.exact(s.x[mask], s.y[mask], s.t), name)
     return s.values[mask] - exact
 
