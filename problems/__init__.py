@@ -6,9 +6,10 @@ from .base import Boundary, Defaults, Domain, ExactFields, Medium, Problem
 from .gaussian import GaussianPulse
 from .plane_wave import PlaneWave
 from .registry import Registry
+from .wall import WallPulse
 
-PROBLEMS = Registry("problem", "sph_acoustics_bench.problems", (PlaneWave, GaussianPulse),
-                    required=("name",), base=Problem)
+PROBLEMS = Registry("problem", "sph_acoustics_bench.problems",
+                    (PlaneWave, GaussianPulse, WallPulse), required=("name",), base=Problem)
 
 
 def get_problem(name: str, **params) -> Problem:
@@ -17,4 +18,4 @@ def get_problem(name: str, **params) -> Problem:
 
 
 __all__ = ["PROBLEMS", "get_problem", "Problem", "Medium", "Domain", "Boundary", "Defaults",
-           "ExactFields", "PlaneWave", "GaussianPulse"]
+           "ExactFields", "PlaneWave", "GaussianPulse", "WallPulse"]
