@@ -142,6 +142,10 @@ class CSPH(SPH):
                                              self.mass, nl.offsets, nl.nbrs, kid, d.h, med.rho0,
                                              c2, self.min_rel_det, self.interior, self.L,
                                              self.use, self.g, self.fpair, self.acc)
+            if self.walls is not None and self.walls.kind == "mirror":
+                # ghosts' gradients of rho' are their fluid particles' mirrored (the diffusion
+                # reads g_j at neighbours): what the symmetric free problem has there
+                self.walls.mirror_vectors(self.x, self.y, self.g)
         elif self.opts.correction in ("gradient", "cspm"):  # L_i only: matrices in one pass
             csph_ops.acceleration_corrected(self.x, self.y, self.rho, self.pterm, self.vol,
                                             self.mass, nl.offsets, nl.nbrs, kid, d.h, med.rho0,
@@ -173,8 +177,9 @@ class CSPH(SPH):
         super()._after_advance()
         drift = np.hypot(*(self.momentum() - self._momentum0))
         scale = float(np.sum(self.mass * np.hypot(self.u, self.v)))
-        self.info.update(corrected_fraction=float(np.mean(self.use)),
-                         n_fallback=int(np.sum(self.interior & ~self.use)),
+        nf = self.n_fluid
+        self.info.update(corrected_fraction=float(np.mean(self.use[:nf])),
+                         n_fallback=int(np.sum(self.interior[:nf] & ~self.use[:nf])),
                          diffusion_delta=self.opts.diffusion_delta,
                          momentum_drift=float(drift),
                          momentum_drift_rel=float(drift / scale) if scale > 0 else 0.0)

@@ -201,6 +201,7 @@ class SPH(Method):
                      "n_copied": int(self._dst.size)}
         if self.walls is not None:
             self.info["n_wall"] = self.walls.size
+            self._energy0 = self.energy()
 
     def _wall_particles(self, x: np.ndarray, y: np.ndarray, vol: np.ndarray) -> Walls:
         """The walls of the option ``sph_wall`` for the fluid particles (x, y); their volumes
@@ -319,6 +320,8 @@ class SPH(Method):
 
     def _after_advance(self) -> None:
         self.info["neighbour_builds"] = self.nl.builds
+        if self.walls is not None:  # what the walls do to the fluid's energy
+            self.info["energy_rel"] = self.energy() / self._energy0
 
     def fields(self) -> Fields:
         """Fields of the fluid particles at t_n with synchronised velocities

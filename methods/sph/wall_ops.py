@@ -62,6 +62,17 @@ def mirror_velocity(x, y, u, v, src, dst, shapes, shape_of):
 
 
 @njit(cache=True, parallel=True)
+def mirror_rows(x, y, g, src, dst, shapes, shape_of):
+    """``g[dst[k]] = g_s - 2 (g_s . n) n`` for an (n, 2) vector field g."""
+    for k in prange(dst.size):
+        s, t = src[k], dst[k]
+        _, _, nx, ny = _closest(shapes[shape_of[k]], x[s], y[s])
+        gn = g[s, 0] * nx + g[s, 1] * ny
+        g[t, 0] = g[s, 0] - 2.0 * gn * nx
+        g[t, 1] = g[s, 1] - 2.0 * gn * ny
+
+
+@njit(cache=True, parallel=True)
 def dummy_fields(x, y, rho, u, v, offsets, nbrs, n_fluid, walls, normals, kid, h, density):
     """Adami et al. (2012) fixed wall particles, without gravity or wall acceleration:
     ``rho'_w = sum_f rho'_f W_wf / sum_f W_wf`` over the fluid neighbours f (``density`` True)

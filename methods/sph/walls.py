@@ -94,6 +94,10 @@ class Walls:
             x[self.n_fluid:] = self.x0
             y[self.n_fluid:] = self.y0
 
+    def mirror_vectors(self, x, y, g) -> None:
+        """Ghost rows of an (n, 2) vector field: their fluid particles' mirrored."""
+        wall_ops.mirror_rows(x, y, g, self.src, self.idx, self.shapes, self.shape_of)
+
     def density(self, x, y, rho, nl, kid: int, h: float) -> None:
         """rho' (so p') of the wall particles from the fluid's, before a momentum rate."""
         if self.kind == "mirror":
