@@ -35,4 +35,20 @@ def capture_snapshot(problem, disc: Discretisation, fields: dict) -> dict[str, n
     return out
 
 
-CAPTURES: dict[str, Callable] = {"snapshot": capture_snapshot}
+def capture_wall_error(problem, disc: Discretisation, fields: dict) -> dict[str, np.ndarray]:
+    """p' and its error at the last output time at the fluid points within 4 m of an obstacle
+    and 5 m of the point of the wall nearest the origin (where the pulse reflects), float32."""
+    f = fields[max(fields)]
+    s = f.p
+    geo = problem.geometry
+    near = geo.distance_to_solid(s.x, s.y) < 4.0
+    ob = geo.obstacles[0].shape
+    cx, cy = ob.closest_point(np.zeros(1), np.zeros(1))
+    near &= np.hypot(s.x - cx[0], s.y - cy[0]) < 5.0
+    exact = problem.exact(s.x[near], s.y[near], s.t).p
+    return {"t": np.array([f.t, f.step]), "x": s.x[near].astype(np.float32),
+            "y": s.y[near].astype(np.float32), "p": s.values[near].astype(np.float32),
+            "err": (s.values[near] - exact).astype(np.float32)}
+
+
+CAPTURES: dict[str, Callable] = {"snapshot": capture_snapshot, "wall_error": capture_wall_error}

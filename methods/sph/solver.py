@@ -101,6 +101,8 @@ class SPH(Method):
     #: fitted: layers parallel to the walls of the problem's obstacles [E37]
     layouts = ("regular", "perturbed", "fitted")
     Options = SPHOptions
+    #: the option that selects how rigid walls are realised, and its choices (studies read it)
+    wall_option = ("sph_wall", WALLS)
     style = {"color": "C0", "marker": "o"}
     #: skin of the neighbour list in units of dx [E11]
     skin_factor = 0.05
