@@ -21,7 +21,7 @@ from ..layouts import perturb, regular_lattice
 from . import wall_ops
 from .neighbours import NeighbourList, cell_order
 from .wall_layouts import Cloud, cut_lattice, fitted, perturb_in_fluid, wall_layers
-from .walls import WALLS, Walls, lattice_kernel_sum, mirror_sources
+from .walls import WALLS, Walls, lattice_kernel_sum, mirror_sources, shape_rows
 
 CONTINUITY_FORMS = ("rho", "rho0")
 
@@ -120,6 +120,22 @@ class SPH(Method):
         return 8.0 * cls.arrays_per_point + 12.0 * math.pi * (radius + 0.5) ** 2
 
     @classmethod
+    def check(cls, problem: Problem, disc: Discretisation) -> None:
+        """Also refuse what the walls cannot realise: material regions, obstacle shapes other
+        than half-planes and discs, and the fitted layout without obstacles."""
+        super().check(problem, disc)
+        geo = problem.geometry
+        if geo.regions:
+            raise ValueError(f"method {cls.name!r} does not support material regions "
+                             f"({len(geo.regions)} in problem {problem.name!r}); it supports: "
+                             f"rigid obstacles (--sph-wall {' or '.join(WALLS)}) in a single "
+                             "medium")
+        shape_rows(geo)
+        if disc.layout == "fitted" and not geo.obstacles:
+            raise ValueError(f"the fitted layout follows walls; problem {problem.name!r} has "
+                             "none (use regular or perturbed)")
+
+    @classmethod
     def lattice_gradient_symbol(cls, kx, ky, disc: Discretisation) -> np.ndarray:
         """``K(k) = -sum_s dx^2 sin(k.s) F(|s|) s`` over the lattice vectors s in the support:
         the symbol of both [E6] and [E8] linearised on the regular lattice (there
@@ -146,9 +162,6 @@ class SPH(Method):
         med = pb.medium
         self.kernel = KERNELS[self.opts.kernel]
         geo = pb.geometry
-        if d.layout == "fitted" and not geo.obstacles:
-            raise ValueError(f"the fitted layout follows walls; problem {pb.name!r} has none "
-                             "(use regular or perturbed)")
         if not geo.obstacles:
             x, y = regular_lattice(pb.domain, d.dx)
             vol, band = np.full(x.size, d.dx**2), np.zeros(x.size, bool)
