@@ -47,3 +47,46 @@ def yee_steps(p, u, v, cu, cp, nsteps, copy_src, copy_dst):
         copy_rows(u, copy_src, copy_dst)
         update_pressure(p, u, v, cp)
         copy_rows(p, copy_src, copy_dst)
+
+
+# ---------------------------------------------------------------- rigid obstacles [E32]-[E33]
+# The weighted scheme: ``gu``/``gv`` = dt/(rho0 dx) on open faces, 0 on closed ones (closed
+# faces keep u = 0); ``Au``/``Av`` the faces' open fractions; ``cpv`` = rho0 c0^2 dt/(V_eff dx)
+# on fluid cells, 0 on removed ones (their p stays 0). With all weights 1 every product below
+# is exact (x*1 = x, cp/1 = cp) and the operation order is [E17]-[E18]'s, so the result is
+# bit for bit the unweighted scheme's.
+
+
+@njit(cache=True, parallel=True, fastmath=False)
+def update_velocity_walls(p, u, v, gu, gv):
+    """[E33] velocity: ``u_f -= g_f (p_R - p_L)``, g_f = 0 on closed faces."""
+    nx, ny = p.shape
+    for i in prange(nx):
+        for j in range(1, ny):
+            v[i, j] -= gv[i, j] * (p[i, j] - p[i, j - 1])
+        if i > 0:
+            for j in range(ny):
+                u[i, j] -= gu[i, j] * (p[i, j] - p[i - 1, j])
+
+
+@njit(cache=True, parallel=True, fastmath=False)
+def update_pressure_walls(p, u, v, Au, Av, cpv):
+    """[E33] pressure: ``p_c -= cp/V_eff * sum_f (+-A_f u_f)``."""
+    nx, ny = p.shape
+    for i in prange(nx):
+        for j in range(ny):
+            p[i, j] -= cpv[i, j] * (Au[i + 1, j] * u[i + 1, j] - Au[i, j] * u[i, j]
+                                    + Av[i, j + 1] * v[i, j + 1] - Av[i, j] * v[i, j])
+
+
+
+
+
+@njit(cache=True)
+def yee_steps_walls(p, u, v, gu, gv, Au, Av, cpv, nsteps, copy_src, copy_dst):
+    """Advance ``nsteps`` leap-frog steps of the weighted scheme [E33]."""
+    for _ in range(nsteps):
+        update_velocity_walls(p, u, v, gu, gv)
+        copy_rows(u, copy_src, copy_dst)
+        update_pressure_walls(p, u, v, Au, Av, cpv)
+        copy_rows(p, copy_src, copy_dst)

@@ -2,12 +2,27 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
+from problems.base import Problem
 
 from . import ops as fdtd_ops
+from .cutcell import WallFractions, conformal_fractions, effective_volume, staircase_fractions
 from ..base import Discretisation, Fields, Method, Samples
+from ..options import MethodOptions, option
+
+WALLS = ("conformal", "staircase")
+
+
+@dataclass(frozen=True)
+class FDTDOptions(MethodOptions):
+    """Options of the Yee FDTD."""
+
+    fdtd_wall: str = option("conformal", "how FDTD realises rigid obstacles: conformal cut "
+                            "cells [E33] or staircased cells [E32] (docs/wall-fdtd.md)",
+                            choices=WALLS)
 
 
 def side_row_pairs(y: np.ndarray, copy_rows: tuple[float, float] | None) -> tuple[np.ndarray, np.ndarray]:
@@ -32,10 +47,15 @@ class FDTD(Method):
     Cell centres sit on the problem's lattice ``i*dx``. Edges of the medium are rigid walls.
     A driven region (``x <= driven_x_max``) takes the exact p' at integer and the exact u at
     half times every step; copied side rows copy p' and u of their partner row.
+
+    Rigid obstacles of ``problem.geometry`` are realised by the weighted scheme [E33] with the
+    fractions of ``fdtd_wall`` (conformal cut cells or staircased cells, [E32]-[E34]); without
+    obstacles the plain Yee kernels run, untouched. Material regions are not supported.
     """
 
     name = "fdtd"
     layouts = ("regular",)
+    Options = FDTDOptions
     style = {"color": "C2", "marker": "^"}
     family = "grid"
 
@@ -48,6 +68,15 @@ class FDTD(Method):
     def cfl_limit(cls, disc: Discretisation) -> float:
         """[E19]: ``c0 dt sqrt(2)/dx <= 1`` on square cells."""
         return 1.0 / math.sqrt(2.0)
+
+    @classmethod
+    def check(cls, problem: Problem, disc: Discretisation) -> None:
+        super().check(problem, disc)
+        if problem.geometry.regions:
+            raise ValueError(f"method {cls.name!r} does not support material regions "
+                             f"({len(problem.geometry.regions)} in problem "
+                             f"{problem.name!r}); it supports: rigid obstacles "
+                             f"(--fdtd-wall {' or '.join(WALLS)}) in a single medium")
 
     @classmethod
     def symbol(cls, kx, ky, disc: Discretisation) -> np.ndarray:
@@ -77,16 +106,55 @@ class FDTD(Method):
         xd = pb.boundary.driven_x_max
         self.driven_cells = np.flatnonzero(xc <= xd + 1e-9 * d.dx) if xd is not None else np.zeros(0, int)
         self.driven_faces = np.flatnonzero(self.xf <= xd + 1e-9 * d.dx) if xd is not None else np.zeros(0, int)
-        self.info = {"n_points": int(self.p.size), "nx": int(xc.size), "ny": int(yc.size)}
+        self.info = {"n_points": int(self.p.size), "nx": int(xc.size), "ny": int(yc.size),
+                     "n_solid_cells": 0, "n_cut_cells": 0}
+        self.walls: WallFractions | None = None
+        if pb.geometry.obstacles:
+            self._setup_walls()
+
+    def _setup_walls(self) -> None:
+        """Fractions [E34] and the weighted scheme's coefficients [E33]; removed cells start
+        (and stay) at p = 0, closed faces at u = 0."""
+        pb, d = self.problem, self.disc
+        if self.opts.fdtd_wall == "staircase":
+            w = staircase_fractions(pb.geometry, self.xc, self.yc)
+        else:
+            w = conformal_fractions(pb.geometry, self.xc, self.yc, d.dx)
+        self.walls = w
+        ev = effective_volume(w)
+        self.Veff = np.ascontiguousarray(ev.V_eff)
+        self.Au, self.Av = np.ascontiguousarray(w.Au), np.ascontiguousarray(w.Av)
+        self.gu = np.where(w.Au > 0, self.cu, 0.0)
+        self.gv = np.where(w.Av > 0, self.cu, 0.0)
+        # cp / V_eff: cp itself where V_eff = 1, so the regular cells' update is Yee's
+        self.cpv = np.where(w.fluid, self.cp / np.where(w.fluid, self.Veff, 1.0), 0.0)
+        self.p[~w.fluid] = 0.0
+        self.u[w.Au == 0] = 0.0
+        self.v[w.Av == 0] = 0.0
+        self.info.update({"fdtd_wall": self.opts.fdtd_wall, "n_solid_cells": w.n_solid,
+                          "n_cut_cells": w.n_cut, "n_bounded_cells": ev.n_bounded,
+                          "n_donor_cells": ev.n_donors, "volume_excess": ev.excess})
+
+    def _velocity(self, u: np.ndarray, v: np.ndarray) -> None:
+        if self.walls is None:
+            fdtd_ops.update_velocity(self.p, u, v, self.cu)
+        else:
+            fdtd_ops.update_velocity_walls(self.p, u, v, self.gu, self.gv)
+
+    def _pressure(self) -> None:
+        if self.walls is None:
+            fdtd_ops.update_pressure(self.p, self.u, self.v, self.cp)
+        else:
+            fdtd_ops.update_pressure_walls(self.p, self.u, self.v, self.Au, self.Av, self.cpv)
 
     def _driven_step(self) -> None:
         """One step with the driven region imposed: u at t_{n+1/2} before p uses it, p at t_{n+1}."""
         pb, dt = self.problem, self.disc.dt
-        fdtd_ops.update_velocity(self.p, self.u, self.v, self.cu)
+        self._velocity(self.u, self.v)
         f = self.driven_faces
         self.u[f, :] = pb.exact(self.U[0][f, :], self.U[1][f, :], (self.step + 0.5) * dt).u
         fdtd_ops.copy_rows(self.u, self.copy_src, self.copy_dst)
-        fdtd_ops.update_pressure(self.p, self.u, self.v, self.cp)
+        self._pressure()
         i = self.driven_cells
         self.p[i, :] = pb.exact(self.P[0][i, :], self.P[1][i, :], (self.step + 1) * dt).p
         fdtd_ops.copy_rows(self.p, self.copy_src, self.copy_dst)
@@ -96,9 +164,13 @@ class FDTD(Method):
         if self.driven_cells.size > 0:
             for _ in range(n):
                 self._driven_step()
-        else:
+        elif self.walls is None:
             fdtd_ops.yee_steps(self.p, self.u, self.v, self.cu, self.cp, n, self.copy_src,
                                self.copy_dst)
+            self.step += n
+        else:
+            fdtd_ops.yee_steps_walls(self.p, self.u, self.v, self.gu, self.gv, self.Au, self.Av,
+                                     self.cpv, n, self.copy_src, self.copy_dst)
             self.step += n
 
     def _max_pressure(self) -> float:
@@ -117,10 +189,16 @@ class FDTD(Method):
 
     def energy(self) -> float:
         """Discrete energy the Yee scheme conserves exactly (with rigid walls, no driving):
-        ``E^n = |p^n|^2/(2 rho0 c0^2) + rho0/2 u^{n-1/2} . u^{n+1/2}`` times the cell area."""
+        ``E^n = |p^n|^2/(2 rho0 c0^2) + rho0/2 u^{n-1/2} . u^{n+1/2}`` times the cell area.
+        With obstacles, the weighted energy of [E33]:
+        ``dx^2 [sum V_eff p^2/(2 rho0 c0^2) + rho0/2 sum A_f u^{n-1/2} u^{n+1/2}]``."""
         med = self.problem.medium
         u1, v1 = self.u.copy(), self.v.copy()
-        fdtd_ops.update_velocity(self.p, u1, v1, self.cu)
-        kin = 0.5 * med.rho0 * (np.sum(self.u * u1) + np.sum(self.v * v1))
-        pot = np.sum(self.p**2) / (2 * med.rho0 * med.c0**2)
+        self._velocity(u1, v1)
+        if self.walls is None:
+            kin = 0.5 * med.rho0 * (np.sum(self.u * u1) + np.sum(self.v * v1))
+            pot = np.sum(self.p**2) / (2 * med.rho0 * med.c0**2)
+        else:
+            kin = 0.5 * med.rho0 * (np.sum(self.Au * self.u * u1) + np.sum(self.Av * self.v * v1))
+            pot = np.sum(self.Veff * self.p**2) / (2 * med.rho0 * med.c0**2)
         return float((kin + pot) * self.disc.dx**2)
