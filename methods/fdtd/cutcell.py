@@ -256,7 +256,8 @@ def effective_volume(w: WallFractions) -> EffectiveVolume:
         ring = _ring(r)
         offered = sum(_neighbour(slack, di, dj) for di, dj in ring)
         # each indebted cell asks the ring for its debt, spread in proportion to slack
-        ask = np.where(offered > 0, np.minimum(debt, offered) / np.where(offered > 0, offered, 1.0), 0.0)
+        ask = np.where(offered > 0,
+                       np.minimum(debt, offered) / np.where(offered > 0, offered, 1.0), 0.0)
         demand = sum(_neighbour(ask, -di, -dj) for di, dj in ring) * slack
         scale = np.where(demand > slack, slack / np.where(demand > 0, demand, 1.0), 1.0)
         # what each indebted cell actually receives from each donor (donors scaled to slack)

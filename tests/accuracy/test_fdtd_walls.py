@@ -14,8 +14,7 @@ from scipy.sparse.linalg import eigsh
 
 from harness.analysis.norms import error_norms
 from methods import get_method, resolve_discretisation
-from methods.fdtd.cutcell import (conformal_fractions, effective_volume, segment_open_fraction,
-                                  staircase_fractions)
+from methods.fdtd.cutcell import conformal_fractions, effective_volume, segment_open_fraction
 from problems import GaussianPulse, WallPulse
 from problems.geometry import Disc, Geometry, HalfPlane, MaterialRegion, Medium, Obstacle
 
@@ -147,7 +146,8 @@ def _operator_norm(m) -> float:
     nx, ny = V.shape
     idx = np.arange(nx * ny).reshape(nx, ny)
     rows, cols, vals = [], [], []
-    for A, (a, b) in ((Au[1:-1, :], (idx[:-1, :], idx[1:, :])), (Av[:, 1:-1], (idx[:, :-1], idx[:, 1:]))):
+    for A, (a, b) in ((Au[1:-1, :], (idx[:-1, :], idx[1:, :])),
+                      (Av[:, 1:-1], (idx[:, :-1], idx[:, 1:]))):
         keep = A > 0
         aa, bb, ww = a[keep], b[keep], A[keep] / dx**2
         rows += [aa, bb, aa, bb]
@@ -262,12 +262,14 @@ def test_obstacle_free_fields_are_bitwise_yee(wall):
     for a in (f, fw):
         for name in ("p", "u", "v", "rho"):
             np.testing.assert_array_equal(getattr(a, name).values, getattr(ref, name).values)
-    assert m.energy() == ref_m.energy() and fw_m.energy() == pytest.approx(ref_m.energy(), rel=1e-15)
+    assert m.energy() == ref_m.energy()
+    assert fw_m.energy() == pytest.approx(ref_m.energy(), rel=1e-15)
 
 
 def test_refuses_material_regions():
     g = LayeredGaussian()
-    with pytest.raises(ValueError, match="does not support material regions.*supports: rigid obstacles"):
+    with pytest.raises(ValueError,
+                       match="does not support material regions.*supports: rigid obstacles"):
         get_method("fdtd")(g, resolve_discretisation(g, dx=0.24))
 
 
