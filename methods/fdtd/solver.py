@@ -54,6 +54,8 @@ class FDTD(Method):
     """
 
     name = "fdtd"
+    #: the option that selects how rigid walls are realised, and its choices (studies read it)
+    wall_option = ("fdtd_wall", WALLS)
     layouts = ("regular",)
     Options = FDTDOptions
     style = {"color": "C2", "marker": "^"}
@@ -131,6 +133,7 @@ class FDTD(Method):
         self.p[~w.fluid] = 0.0
         self.u[w.Au == 0] = 0.0
         self.v[w.Av == 0] = 0.0
+        self._energy0 = self.energy()
         self.info.update({"fdtd_wall": self.opts.fdtd_wall, "n_solid_cells": w.n_solid,
                           "n_cut_cells": w.n_cut, "n_bounded_cells": ev.n_bounded,
                           "n_donor_cells": ev.n_donors, "volume_excess": ev.excess})
@@ -175,6 +178,10 @@ class FDTD(Method):
 
     def _max_pressure(self) -> float:
         return float(np.max(np.abs(self.p))) if self.p.size else 0.0
+
+    def _after_advance(self) -> None:
+        if self.walls is not None:  # what the walls do to the energy (exact: 1 to round-off)
+            self.info["energy_rel"] = self.energy() / self._energy0
 
     def fields(self) -> Fields:
         """Current fields: p', rho' at cell centres (t_n); u, v on faces at t_n - dt/2."""
