@@ -112,15 +112,18 @@ def orders(s: pd.DataFrame) -> pd.DataFrame:
 
 def cost_to_reach(s: pd.DataFrame, targets=TARGETS) -> pd.DataFrame:
     """Wall seconds each combination needs to reach each target eps_pre at theta 30 and the last
-    output time: log-log interpolation between the two levels that bracket the target (NaN
-    when no level reaches it; never extrapolated)."""
+    output time: log-log interpolation between the first level (coarse to fine) at or below
+    the target and the level before it (NaN when no level reaches it; never extrapolated);
+    where the coarsest level already reaches it, its seconds, an upper bound
+    (``bound_<target>`` True)."""
     t1 = s.t.max()
     out = []
     for label, g in s[(s.theta == THETA) & (s.t == t1)].groupby("label", sort=False):
-        g = g.dropna(subset=["eps_pre"]).sort_values("wall_s")
+        g = g.dropna(subset=["eps_pre"]).sort_values("dx", ascending=False)
         row = dict(label=label)
         for tgt in targets:
             sec = math.nan
+            row[f"bound_{tgt:g}"] = bool(len(g)) and bool(g.eps_pre.iloc[0] <= tgt)
             e, w = g.eps_pre.to_numpy(), g.wall_s.to_numpy()
             for k in range(len(g)):
                 if e[k] <= tgt:
@@ -158,12 +161,17 @@ def report(data: StudyData) -> list[str]:
     c = cost_to_reach(s)
     cols = [k for k in c.columns if k.startswith("wall_s_to_")]
     ranked = c.sort_values(cols[0], na_position="last")
+
+    def cell(x, k):
+        if pd.isna(x[k]):
+            return "not reached"
+        return ("<= " if x[f"bound_{k[10:]}"] else "") + f"{x[k]:.3g}"
     files += write_table(data.out, "cost", ranked, markdown(
         ["method treatment, layout"] + [f"wall s to eps_pre {k[10:]}" for k in cols],
-        [[x["label"]] + ["not reached" if pd.isna(x[k]) else f"{x[k]:.3g}" for k in cols]
-         for x in ranked.to_dict("records")])
+        [[x["label"]] + [cell(x, k) for k in cols] for x in ranked.to_dict("records")])
         + f"\ntheta {THETA:g}, t = {s.t.max():g} s: wall seconds interpolated log-log between "
-        "the two levels that bracket the target (never extrapolated), cases run two at a time.\n",
+        "the two levels that bracket the target (never extrapolated; <=: the coarsest level "
+        "already reaches it), cases run two at a time.\n",
         "wall: the accuracy-cost plane, seconds to reach a given error")
     files += _figures(s, data.out)
     files += _maps(data)

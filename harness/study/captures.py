@@ -41,7 +41,8 @@ def capture_wall_error(problem, disc: Discretisation, fields: dict) -> dict[str,
     f = fields[max(fields)]
     s = f.p
     geo = problem.geometry
-    near = geo.distance_to_solid(s.x, s.y) < 4.0
+    sd = geo.distance_to_solid(s.x, s.y)
+    near = (sd > 0) & (sd < 4.0)  # fluid points only (FDTD returns the solid's cells too)
     ob = geo.obstacles[0].shape
     cx, cy = ob.closest_point(np.zeros(1), np.zeros(1))
     near &= np.hypot(s.x - cx[0], s.y - cy[0]) < 5.0

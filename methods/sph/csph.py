@@ -121,17 +121,27 @@ class CSPH(SPH):
             self.L = np.zeros((n, 3))
             self.use = np.zeros(n, bool)
             self.g = np.zeros((n, 2))  # corrected gradient of rho' (consistent form)
-            self.interior = self.full_support(self.x, self.y, self.kernel.support * self.disc.h)
+            radius = self.kernel.support * self.disc.h
+            if self.walls is None:
+                self.interior = self.full_support(self.x, self.y, radius)
+            else:  # the box of the uncut lattice: walls complete the support, outer edges not
+                xs, ys = self.problem.domain.lattice(self.disc.dx)
+                self.interior = np.zeros(n, bool)
+                self.interior[:self.n_fluid] = self.full_support(
+                    self.x[:self.n_fluid], self.y[:self.n_fluid], radius,
+                    (xs.min(), xs.max(), ys.min(), ys.max()))
             if self.opts.correction in ("gradient", "divergence"):  # adjoint: stable anywhere
                 self.interior[:] = True
 
     @staticmethod
-    def full_support(x: np.ndarray, y: np.ndarray, radius: float) -> np.ndarray:
-        """Particles whose kernel support (a disk of ``radius``) lies inside the bounding box
-        of the particle cloud: no truncated neighbourhood. Fixed at set-up (acoustic
-        displacements are a tiny fraction of dx)."""
-        return ((x >= x.min() + radius) & (x <= x.max() - radius)
-                & (y >= y.min() + radius) & (y <= y.max() - radius))
+    def full_support(x: np.ndarray, y: np.ndarray, radius: float,
+                     box: tuple[float, float, float, float] | None = None) -> np.ndarray:
+        """Particles whose kernel support (a disk of ``radius``) lies inside ``box`` (x0, x1,
+        y0, y1; default the bounding box of the particle cloud): no truncated neighbourhood.
+        Fixed at set-up (acoustic displacements are a tiny fraction of dx)."""
+        x0, x1, y0, y1 = (x.min(), x.max(), y.min(), y.max()) if box is None else box
+        return ((x >= x0 + radius) & (x <= x1 - radius)
+                & (y >= y0 + radius) & (y <= y1 - radius))
 
     def _acceleration(self) -> None:
         d, med = self.disc, self.problem.medium
@@ -152,12 +162,21 @@ class CSPH(SPH):
                                             c2, self.min_rel_det,
                                             self.opts.correction == "gradient", self.interior,
                                             self.L, self.use, self.fpair, self.acc)
+            self._mirror_matrices()  # the adjoint continuity reads L_j at neighbours
         else:  # needs every neighbour's L_j first
             csph_ops.correction_matrices(self.x, self.y, self.vol, nl.offsets, nl.nbrs, kid,
                                          d.h, self.min_rel_det, self.L, self.use, self.fpair)
+            self._mirror_matrices()
             csph_ops.acceleration_adjoint(self.x, self.y, self.pterm, self.mass, nl.offsets,
                                           nl.nbrs, self.fpair, self.L, self._active, self.ax,
                                           self.ay)
+
+    def _mirror_matrices(self) -> None:
+        """Ghosts' correction matrices are their fluid particles' reflected, ``R L R``
+        (``R = I - 2 n n``): what the symmetric free problem has there. The adjoint forms read
+        ``L_j`` at neighbours; the consistent and cspm forms read only ``L_i``."""
+        if self.walls is not None and self.walls.kind == "mirror":
+            self.walls.mirror_matrices(self.x, self.y, self.L, self.use)
 
     def _continuity(self) -> None:
         med = self.problem.medium
@@ -175,9 +194,9 @@ class CSPH(SPH):
 
     def _after_advance(self) -> None:
         super()._after_advance()
-        drift = np.hypot(*(self.momentum() - self._momentum0))
-        scale = float(np.sum(self.mass * np.hypot(self.u, self.v)))
         nf = self.n_fluid
+        drift = np.hypot(*(self.momentum() - self._momentum0))
+        scale = float(np.sum(self.mass[:nf] * np.hypot(self.u[:nf], self.v[:nf])))
         self.info.update(corrected_fraction=float(np.mean(self.use[:nf])),
                          n_fallback=int(np.sum(self.interior[:nf] & ~self.use[:nf])),
                          diffusion_delta=self.opts.diffusion_delta,

@@ -73,6 +73,24 @@ def mirror_rows(x, y, g, src, dst, shapes, shape_of):
 
 
 @njit(cache=True, parallel=True)
+def mirror_sym(x, y, L, use, src, dst, shapes, shape_of):
+    """``L[dst[k]] = R L_s R`` for symmetric 2x2 rows ``(xx, xy, yy)``, ``R = I - 2 n n``
+    (a reflection: ``R = R^T = R^-1``), and ``use`` copied."""
+    for k in prange(dst.size):
+        s, t = src[k], dst[k]
+        _, _, nx, ny = _closest(shapes[shape_of[k]], x[s], y[s])
+        rxx, rxy, ryy = 1.0 - 2.0 * nx * nx, -2.0 * nx * ny, 1.0 - 2.0 * ny * ny
+        a, b, c = L[s, 0], L[s, 1], L[s, 2]
+        # (R L) then (R L) R, R symmetric
+        mxx, mxy = rxx * a + rxy * b, rxx * b + rxy * c
+        myx, myy = rxy * a + ryy * b, rxy * b + ryy * c
+        L[t, 0] = mxx * rxx + mxy * rxy
+        L[t, 1] = mxx * rxy + mxy * ryy
+        L[t, 2] = myx * rxy + myy * ryy
+        use[t] = use[s]
+
+
+@njit(cache=True, parallel=True)
 def dummy_fields(x, y, rho, u, v, offsets, nbrs, n_fluid, walls, normals, kid, h, density):
     """Adami et al. (2012) fixed wall particles, without gravity or wall acceleration:
     ``rho'_w = sum_f rho'_f W_wf / sum_f W_wf`` over the fluid neighbours f (``density`` True)

@@ -94,6 +94,10 @@ class Walls:
             x[self.n_fluid:] = self.x0
             y[self.n_fluid:] = self.y0
 
+    def mirror_matrices(self, x, y, L, use) -> None:
+        """Ghost rows of the symmetric 2x2 correction matrices: ``R L_s R``, ``R = I - 2 n n``."""
+        wall_ops.mirror_sym(x, y, L, use, self.src, self.idx, self.shapes, self.shape_of)
+
     def mirror_vectors(self, x, y, g) -> None:
         """Ghost rows of an (n, 2) vector field: their fluid particles' mirrored."""
         wall_ops.mirror_rows(x, y, g, self.src, self.idx, self.shapes, self.shape_of)

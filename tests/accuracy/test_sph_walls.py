@@ -38,8 +38,10 @@ def _by_position(x, y, dx, *fields):
     return key[order], [f[order] for f in fields]
 
 
-@pytest.mark.parametrize("method", ["sph", "csph"])
-def test_mirror_wall_equals_the_symmetric_free_run(method):
+@pytest.mark.parametrize("method, correction", [("sph", None), ("csph", "consistent"),
+                                                ("csph", "gradient"), ("csph", "divergence"),
+                                                ("csph", "cspm")])
+def test_mirror_wall_equals_the_symmetric_free_run(method, correction):
     """Theta 0, the wall midway between two lattice columns (d = 25.5 dx): the ghosts are the
     free run's particles beyond the wall, so the fluid half agrees to round-off. The free run
     is symmetric only to round-off itself (its sums run in another order), so the bound is a
@@ -49,7 +51,8 @@ def test_mirror_wall_equals_the_symmetric_free_run(method):
     free = PulseAndImage(theta=0.0, d=25.5 * dx, half_width=4.0)
     runs = []
     for pb in (wall, free):
-        m = get_method(method)(pb, resolve_discretisation(pb, dx=dx, sph_wall="mirror"))
+        m = get_method(method)(pb, resolve_discretisation(pb, dx=dx, sph_wall="mirror",
+                                                          correction=correction))
         f = m.advance_to(150 * m.disc.dt)
         keep = f.p.x < wall.d
         runs.append(_by_position(f.p.x[keep], f.p.y[keep], dx, f.p.values[keep],
@@ -103,10 +106,12 @@ def test_corrected_gradient_exact_for_linear_fields_up_to_the_wall(layout):
     nf, c2 = m.n_fluid, pb.medium.c0**2
     x, y, r = m.x[:nf], m.y[:nf], m.kernel.support * d.h
     near = pb.geometry.distance_to_solid(x, y) < r
-    # not at an outer edge of the particle cloud (those keep their edge band)
-    inside = ((x - r >= m.x.min()) & (x + r <= m.x.max()) & (y - r >= m.y.min())
-              & (y + r <= m.y.max()))
+    # farther than r from the outer edges of the domain's lattice (those keep their band)
+    xs, ys = pb.domain.lattice(d.dx)
+    inside = ((x - r >= xs.min()) & (x + r <= xs.max()) & (y - r >= ys.min())
+              & (y + r <= ys.max()))
     assert m.interior[:nf][near & inside].all()  # the wall does not make an edge band
+    assert not m.interior[:nf][~inside].any()  # the outer edges do, ghosts beyond them or not
     nx, ny = pb.normal
     for gx, gy, mirrored in ((0.3e-6, -0.2e-6, False), (-ny * 1e-6, nx * 1e-6, True)):
         m.rho[:] = 1e-6 + gx * m.x + gy * m.y

@@ -51,3 +51,7 @@ def test_cost_to_reach_interpolates_between_the_bracketing_levels():
     assert c.loc["a", "wall_s_to_0.01"] == pytest.approx(8 * 8 ** (math.log(1.6) / math.log(4)))
     assert c.loc["a", "wall_s_to_0.003"] != c.loc["a", "wall_s_to_0.003"]  # never extrapolated
     assert math.isnan(c.loc["b", "wall_s_to_0.01"])
+    assert not c.loc["a", "bound_0.01"]
+    s.loc[0, "eps_pre"] = 5e-3  # the coarsest level reaches 1e-2: its seconds, a bound
+    c = cost_to_reach(s).set_index("label")
+    assert c.loc["a", "wall_s_to_0.01"] == 1.0 and c.loc["a", "bound_0.01"]
