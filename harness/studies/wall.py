@@ -87,6 +87,9 @@ def summarise(rows: pd.DataFrame) -> pd.DataFrame:
     r = rows.copy()
     if "energy_rel" not in r:
         r["energy_rel"] = np.nan
+    # the solver's seconds (set-up, neighbour search, stepping), as harness plot-cost counts
+    # them: the error evaluation (the exact solution's tables) is not the method's cost
+    r["wall_s"] = r[["wall_setup_s", "wall_neighbour_s", "wall_step_s"]].sum(axis=1)
     g = r.groupby(keys, sort=False)
     out = g.agg(n_seeds=("seed", "size"), n_failed=("eps_pre", lambda s: int(s.isna().sum())),
                 eps_pre=("eps_pre", "mean"),
@@ -149,8 +152,9 @@ def report(data: StudyData) -> list[str]:
     files += write_table(data.out, "wall", s, markdown(
         ["method treatment, layout", "theta", "dx", "t (s)", "eps_pre", "E/E0", "wall s",
          "points"], lines) + "\neps_pre [E24] over the error region [E31]; E/E0: the fluid's "
-        "energy over its initial value at t; wall s: wall-clock seconds of the case (set-up, "
-        "neighbour search, stepping), mean over seeds, cases run two at a time.\n",
+        "energy over its initial value at t; wall s: the solver's wall-clock seconds to t (set-up, "
+        "neighbour search, stepping; not the error evaluation), mean over seeds, cases run two "
+        "at a time, each code path run once untimed first in its process.\n",
         "wall: eps_pre by method, wall treatment, layout, dx and theta")
     o = orders(s)
     files += write_table(data.out, "orders", o, markdown(

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import datetime as _dt
+import json
 import math
 import os
 import time
@@ -26,6 +27,29 @@ def _failed_rows(spec: dict, message: str) -> list[dict]:
              "error": message} for t in spec["times"]]
 
 
+#: the code paths (problem, method, options, layout) this worker process has run once: numba's
+#: compiled or cache-loaded kernels are process state, so this record of them is too
+_WARM: set[str] = set()
+
+
+def _warm(spec: dict) -> None:
+    """Run a case's code path for 3 steps, untimed, the first time this process meets it, so
+    that no case's seconds include compiling or loading its kernels (a failure here is left to
+    the timed run to report)."""
+    disc = {k: v for k, v in spec["disc"].items() if k not in ("dx", "h", "dt", "seed")}
+    path = json.dumps([spec["problem"], spec["problem_params"], spec["method"], disc],
+                      sort_keys=True)
+    if path in _WARM:
+        return
+    _WARM.add(path)
+    try:
+        problem = get_problem(spec["problem"], **spec["problem_params"])
+        d = Discretisation.from_dict(spec["disc"])
+        run_case(problem, spec["method"], d, [3 * d.dt], keep_fields=False)
+    except Exception:  # noqa: BLE001 - the timed run reports it
+        pass
+
+
 def run_spec(task: tuple) -> tuple[dict, dict | None]:
     """Run one case (in a worker); every outcome, even an exception, becomes a record."""
     spec, key, code, context = task
@@ -33,6 +57,7 @@ def run_spec(task: tuple) -> tuple[dict, dict | None]:
     # thread-local in numba: set here, in the thread that runs the case (Dask runs tasks in
     # a thread of its own, not the one a worker initialiser ran in)
     set_numba_threads(context.get("threads"))
+    _warm(spec)
     w0 = time.perf_counter()
     arrays = None
     try:

@@ -169,8 +169,8 @@ class SPH(Method):
             cloud, band = fitted(pb.domain, geo, d.dx)
             x, y, vol = cloud.x, cloud.y, cloud.vol
         else:
-            x, y = cut_lattice(pb.domain, geo, d.dx)
-            vol, band = np.full(x.size, d.dx**2), np.zeros(x.size, bool)
+            x, y, on = cut_lattice(pb.domain, geo, d.dx, self.opts.sph_wall == "mirror")
+            vol, band = np.where(on, 0.5 * d.dx**2, d.dx**2), np.zeros(x.size, bool)
         self.bnd = ParticleBoundary(pb, x, y, d.dx)
         if d.layout == "perturbed":
             x, y = (perturb_in_fluid(x, y, self.bnd.movable, d.delta, d.dx, d.seed, geo)

@@ -41,11 +41,18 @@ def _in_domain(domain: Domain, x: np.ndarray, y: np.ndarray, dx: float) -> np.nd
             & (y >= domain.ymin - eps) & (y <= domain.ymax + eps))
 
 
-def cut_lattice(domain: Domain, geometry: Geometry, dx: float) -> tuple[np.ndarray, np.ndarray]:
-    """The problem's lattice without the points in (or on) a solid."""
+def cut_lattice(domain: Domain, geometry: Geometry, dx: float,
+                keep_boundary: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The problem's lattice without the points in a solid, and the mask of the kept points
+    that lie on a wall (within 1e-9 dx). Points on a wall are solid unless ``keep_boundary``:
+    a mirror wall keeps them, with half their volume, because their ghost coincides with them
+    and the two together are the symmetric problem's particle on the symmetry line (cutting
+    them would leave a gap of two spacings between the last row and its ghosts)."""
     x, y = regular_lattice(domain, dx)
-    keep = geometry.fluid_mask(x, y)
-    return x[keep], y[keep]
+    sd = geometry.distance_to_solid(x, y)
+    on = np.abs(sd) <= 1e-9 * dx
+    keep = (sd > 0) & ~on | (on & keep_boundary)
+    return x[keep], y[keep], on[keep]
 
 
 def perturb_in_fluid(x: np.ndarray, y: np.ndarray, movable: np.ndarray, delta: float, dx: float,
@@ -54,6 +61,8 @@ def perturb_in_fluid(x: np.ndarray, y: np.ndarray, movable: np.ndarray, delta: f
     wall (the tangent at its closest point), and one still in a solid after that (a corner of
     two obstacles) keeps its lattice position."""
     px, py = perturb(x, y, movable, delta, dx, seed)
+    on = np.abs(geometry.distance_to_solid(x, y)) <= 1e-9 * dx  # a mirror wall's points stay
+    px[on], py[on] = x[on], y[on]
     for ob in geometry.obstacles:
         inside = ob.shape.contains(px, py)
         if inside.any():

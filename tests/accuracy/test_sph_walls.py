@@ -41,20 +41,22 @@ def _by_position(x, y, dx, *fields):
 @pytest.mark.parametrize("method, correction", [("sph", None), ("csph", "consistent"),
                                                 ("csph", "gradient"), ("csph", "divergence"),
                                                 ("csph", "cspm")])
-def test_mirror_wall_equals_the_symmetric_free_run(method, correction):
-    """Theta 0, the wall midway between two lattice columns (d = 25.5 dx): the ghosts are the
-    free run's particles beyond the wall, so the fluid half agrees to round-off. The free run
-    is symmetric only to round-off itself (its sums run in another order), so the bound is a
-    few hundred ulps of the field's size after 150 steps, not zero."""
+@pytest.mark.parametrize("columns", [25.5, 25.0])
+def test_mirror_wall_equals_the_symmetric_free_run(method, correction, columns):
+    """Theta 0, the wall midway between two lattice columns (d = 25.5 dx) or on one (d = 25 dx:
+    its points stay, with half their volume, each beside its coincident ghost): the ghosts are
+    the free run's particles beyond and on the wall line, so the fluid half agrees to
+    round-off. The free run is symmetric only to round-off itself (its sums run in another
+    order), so the bound is a few hundred ulps of the field's size after 150 steps, not zero."""
     dx = 0.12
-    wall = WallPulse(theta=0.0, d=25.5 * dx, half_width=4.0)
-    free = PulseAndImage(theta=0.0, d=25.5 * dx, half_width=4.0)
+    wall = WallPulse(theta=0.0, d=columns * dx, half_width=4.0)
+    free = PulseAndImage(theta=0.0, d=columns * dx, half_width=4.0)
     runs = []
     for pb in (wall, free):
         m = get_method(method)(pb, resolve_discretisation(pb, dx=dx, sph_wall="mirror",
                                                           correction=correction))
         f = m.advance_to(150 * m.disc.dt)
-        keep = f.p.x < wall.d
+        keep = f.p.x < wall.d + 1e-6 * dx
         runs.append(_by_position(f.p.x[keep], f.p.y[keep], dx, f.p.values[keep],
                                  f.u.values[keep], f.v.values[keep]))
     (k0, a), (k1, b) = runs
@@ -72,7 +74,8 @@ def test_layouts_keep_the_fluid_out_of_the_solid(layout, delta, wall):
     nf = m.n_fluid
     sd_f = pb.geometry.distance_to_solid(m.x[:nf], m.y[:nf])
     sd_w = pb.geometry.distance_to_solid(m.x[nf:], m.y[nf:])
-    assert sd_f.min() > 0 and sd_w.max() <= 0  # fluid outside, wall particles inside the solid
+    # fluid outside (a mirror wall keeps lattice points on the wall), walls inside the solid
+    assert sd_f.min() > (-1e-9 * d.dx if wall == "mirror" else 0) and sd_w.max() <= 1e-9 * d.dx
     # wall particles reach the kernel support's depth below the wall
     assert -sd_w.min() >= m.kernel.support * d.h - 0.5 * d.dx
     if layout == "fitted":
