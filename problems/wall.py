@@ -8,13 +8,13 @@ from numbers import Real
 
 import numpy as np
 
-from .base import Boundary, Defaults, Domain, ExactFields, Medium, Problem
+from .base import Defaults, ExactFields
 from .gaussian import GaussianPulse
 from .geometry import Geometry, HalfPlane, Obstacle
 
 
 @dataclass(frozen=True)
-class WallPulse(Problem):
+class WallPulse(GaussianPulse):
     """The Gaussian pulse [E21] at the origin beside a rigid wall through ``d n``.
 
     ``n = (cos theta, sin theta)`` with ``theta`` in degrees; the solid is the half-plane
@@ -37,14 +37,9 @@ class WallPulse(Problem):
     ``A 2^-(d/b)^2`` (at the wall).
     """
 
-    A: float = 1.0
-    b: float = 0.5
     d: float = 3.0
     theta: float = 30.0
-    half_width: float = 10.0
-    c0: float = 340.0
-    rho0: float = 1.0
-    r_step: float = 0.01
+    half_width: float = 10.0  # the Gaussian's fields (A, b, c0, rho0, r_step) as they are
 
     name = "wall"
     t_end = 0.02
@@ -86,32 +81,10 @@ class WallPulse(Problem):
         return 2 * self.d * nx, 2 * self.d * ny
 
     @property
-    def medium(self) -> Medium:
-        return Medium(self.c0, self.rho0)
-
-    @property
-    def domain(self) -> Domain:
-        w = self.half_width
-        return Domain(-w, w, -w, w)
-
-    @property
-    def boundary(self) -> Boundary:
-        return Boundary(edges="truncated")
-
-    @property
     def geometry(self) -> Geometry:
         nx, ny = self.normal
         # HalfPlane's normal points out of the solid, into the fluid: -n
         return Geometry(obstacles=(Obstacle(HalfPlane(point=self.wall_point, normal=(-nx, -ny))),))
-
-    @property
-    def amplitude(self) -> float:
-        return self.A
-
-    @property
-    def _pulse(self) -> GaussianPulse:
-        return GaussianPulse(A=self.A, b=self.b, half_width=self.half_width, c0=self.c0,
-                             rho0=self.rho0, r_step=self.r_step)
 
     def exact(self, x: np.ndarray, y: np.ndarray, t: float) -> ExactFields:
         """[E30]: free-field pulse [E22] at the origin plus its image at ``2 d n``."""
@@ -122,7 +95,7 @@ class WallPulse(Problem):
         # one radial table serves both terms (same time, r up to the farther point)
         r_need = max(float(r0.max(initial=0.0)), float(r1.max(initial=0.0)),
                      math.hypot(self.half_width, self.half_width))
-        p_of_r, u_of_r = self._pulse._table(float(t), float(math.ceil(r_need + 1.0)))
+        p_of_r, u_of_r = self._table(float(t), float(math.ceil(r_need + 1.0)))
         p = p_of_r(r0) + p_of_r(r1)
         u = np.zeros_like(p)
         v = np.zeros_like(p)
