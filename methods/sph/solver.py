@@ -162,6 +162,7 @@ class SPH(Method):
         med = pb.medium
         self.kernel = KERNELS[self.opts.kernel]
         geo = pb.geometry
+        on = None  # lattice points kept on a mirror wall
         if not geo.obstacles:
             x, y = regular_lattice(pb.domain, d.dx)
             vol, band = np.full(x.size, d.dx**2), np.zeros(x.size, bool)
@@ -173,7 +174,7 @@ class SPH(Method):
             vol, band = np.where(on, 0.5 * d.dx**2, d.dx**2), np.zeros(x.size, bool)
         self.bnd = ParticleBoundary(pb, x, y, d.dx)
         if d.layout == "perturbed":
-            x, y = (perturb_in_fluid(x, y, self.bnd.movable, d.delta, d.dx, d.seed, geo)
+            x, y = (perturb_in_fluid(x, y, self.bnd.movable, d.delta, d.dx, d.seed, geo, on)
                     if geo.obstacles else perturb(x, y, self.bnd.movable, d.delta, d.dx, d.seed))
         # cell order gives memory locality in the pair loops
         order = cell_order(x, y, self.kernel.support * d.h)

@@ -50,19 +50,20 @@ def cut_lattice(domain: Domain, geometry: Geometry, dx: float,
     them would leave a gap of two spacings between the last row and its ghosts)."""
     x, y = regular_lattice(domain, dx)
     sd = geometry.distance_to_solid(x, y)
-    on = np.abs(sd) <= 1e-9 * dx
-    keep = (sd > 0) & ~on | (on & keep_boundary)
+    on = (np.abs(sd) <= 1e-9 * dx) & keep_boundary
+    keep = (sd > 0) | on
     return x[keep], y[keep], on[keep]
 
 
 def perturb_in_fluid(x: np.ndarray, y: np.ndarray, movable: np.ndarray, delta: float, dx: float,
-                     seed: int, geometry: Geometry) -> tuple[np.ndarray, np.ndarray]:
+                     seed: int, geometry: Geometry,
+                     pinned: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """[E23]'s perturbation; a point it would push into a solid is reflected back across the
     wall (the tangent at its closest point), and one still in a solid after that (a corner of
     two obstacles) keeps its lattice position."""
     px, py = perturb(x, y, movable, delta, dx, seed)
-    on = np.abs(geometry.distance_to_solid(x, y)) <= 1e-9 * dx  # a mirror wall's points stay
-    px[on], py[on] = x[on], y[on]
+    if pinned is not None:  # points on a mirror wall stay there (:func:`cut_lattice`)
+        px[pinned], py[pinned] = x[pinned], y[pinned]
     for ob in geometry.obstacles:
         inside = ob.shape.contains(px, py)
         if inside.any():
