@@ -473,6 +473,11 @@ TRACEABLE = [
     (CSPH_DOC, "The diagonal moments are positive", "(`results/published/trend.csv`).",
      ["csph_forms/summary.csv", "convergence/convergence.csv"], ["0.24", "0.06", "0.04", "0.045",
                                                                 "0.03", "2e-4", "4.8"], (1,)),
+    (RESULTS, "| method treatment, layout | observed order |", "No run diverged.",
+     ["wall/orders.csv", "wall/wall.csv"], ["0.24", "0.03", "0.015", "1.25", "1.69", "1.0000"],
+     (1,)),
+    (RESULTS, "Accuracy against cost at theta 30", "cheaper than the cheapest SPH.",
+     ["wall/cost.csv"], ["1e-2", "3e-3", "1.6", "4.2", "106", "665"], (1,)),
     (RESULTS, "- The CI speed guard", "against the 2x limit.", [],
      ["0.86", "0.98", "0.92", "1.84", "1.80", "1.85", "0.82", "1.31"], (1,)),
 ]
