@@ -50,6 +50,12 @@ def convergence_cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
             for delta in layouts_for(m) for dx in levels_for(m, levels)]
 
 
+def solver_seconds(rows: pd.DataFrame) -> pd.Series:
+    """A case's cost to a time: its solver's wall seconds (set-up, neighbour search, stepping),
+    not the error evaluation (the exact solution's tables are not the method's cost)."""
+    return rows[["wall_setup_s", "wall_neighbour_s", "wall_step_s"]].sum(axis=1)
+
+
 def methods_in(rows: pd.DataFrame) -> list[str]:
     """The methods of a study's records, in case order."""
     return list(pd.unique(rows["method"]))

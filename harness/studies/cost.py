@@ -15,7 +15,7 @@ import pandas as pd
 
 from ..output import style
 from ..output.tables import layout_label
-from .common import dash, line_styles
+from .common import dash, line_styles, solver_seconds
 
 
 def load_costs(dirs: list[Path]) -> pd.DataFrame:
@@ -33,7 +33,7 @@ def load_costs(dirs: list[Path]) -> pd.DataFrame:
                                 "(a study's records have them; harness run's do not)")
     r = r[r["status"] == "done"].drop_duplicates(subset=["case", "t"])
     r = r[r["t"] == r.groupby("case")["t"].transform("max")].copy()
-    r["wall_s"] = r[["wall_setup_s", "wall_neighbour_s", "wall_step_s"]].sum(axis=1)
+    r["wall_s"] = solver_seconds(r)
     keys = ["problem", "method", "delta", "dx"]
     out = (r.groupby(keys, sort=False)
            .agg(eps_pre=("eps_pre", "mean"), wall_s=("wall_s", "mean"), t=("t", "first"),

@@ -61,13 +61,15 @@ def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
 
 
 def sibling_rows(data: StudyData, name: str) -> pd.DataFrame | None:
-    """The record rows of the study ``name`` beside this one (None if it is not there)."""
+    """The record rows of the study ``name`` beside this one, with their cases' problem
+    parameters (None if it is not there)."""
     src = data.out.parent / name
     try:
         meta = json.loads((src / "meta.json").read_text())
     except (OSError, ValueError):
         return None
-    return load_rows(meta, CaseStore(src / meta["store"]))
+    store = CaseStore(src / meta["store"])
+    return _with_params(load_rows(meta, store), store)
 
 
 def _ratio(ours: float, published: float) -> float:
@@ -228,14 +230,6 @@ def _with_params(rows: pd.DataFrame, store: CaseStore) -> pd.DataFrame:
     return rows
 
 
-def _sibling_with_params(data: StudyData, name: str) -> pd.DataFrame | None:
-    r = sibling_rows(data, name)
-    if r is None:
-        return None
-    meta = json.loads((data.out.parent / name / "meta.json").read_text())
-    return _with_params(r, CaseStore(data.out.parent / name / meta["store"]))
-
-
 def _sensitivity_md(s: pd.DataFrame) -> str:
     lines = []
     for (norm, scheme, time, dx), g in s.groupby(["norm", "scheme", "time", "dx"], sort=False):
@@ -268,7 +262,7 @@ def fdtd_agreement(side: pd.DataFrame) -> pd.DataFrame:
 def report(data: StudyData) -> list[str]:
     files, notes = [], []
     own = _with_params(data.rows, data.store)
-    sib = {name: _sibling_with_params(data, name) for name in READS}
+    sib = {name: sibling_rows(data, name) for name in READS}
     missing = [n for n, r in sib.items() if r is None]
     if missing:
         notes.append(f"Not compared (no committed study beside this one): {', '.join(missing)}.")

@@ -19,7 +19,7 @@ from ..analysis.fits import loglog_slope
 from ..output import style
 from ..output.tables import fmt_e, layout_label, markdown, write_table
 from ..study.spec import CaseSpec, Study, StudyData
-from .common import dash, line_styles
+from .common import dash, line_styles, solver_seconds
 
 THETA, THETAS = 30.0, (0.0, 15.0, 45.0)
 LEVELS = {"particle": (0.24, 0.12, 0.06, 0.03), "grid": (0.24, 0.12, 0.06, 0.03, 0.015)}
@@ -87,9 +87,7 @@ def summarise(rows: pd.DataFrame) -> pd.DataFrame:
     r = rows.copy()
     if "energy_rel" not in r:
         r["energy_rel"] = np.nan
-    # the solver's seconds (set-up, neighbour search, stepping), as harness plot-cost counts
-    # them: the error evaluation (the exact solution's tables) is not the method's cost
-    r["wall_s"] = r[["wall_setup_s", "wall_neighbour_s", "wall_step_s"]].sum(axis=1)
+    r["wall_s"] = solver_seconds(r)  # as harness plot-cost counts them
     g = r.groupby(keys, sort=False)
     out = g.agg(n_seeds=("seed", "size"), n_failed=("eps_pre", lambda s: int(s.isna().sum())),
                 eps_pre=("eps_pre", "mean"),

@@ -25,7 +25,7 @@ from .keys import canonical_json, case_key, code_version
 from .report import report_study
 from .spec import Study
 from .store import NO_SPACE, CaseStore, StoreFullError, relpath
-from .worker import _broken, _warm_up, run_spec
+from .worker import _broken, run_spec
 
 
 def spec_code_version(canon: dict) -> str:
@@ -164,8 +164,6 @@ def run_study(study: Study, out: Path, quick: bool = False, resume: bool = False
                                       "their records", file=sys.stderr)
                         yield WAIT
 
-            if study.serial and todo:
-                _warm_up([t[0] for t in todo])
             written: list[int] = []
             with tqdm(total=len(todo), desc=study.name, unit="case", file=sys.stderr) as bar, \
                     closing(ex.map_unordered(run_spec, claimed_tasks(), _broken)) as results:

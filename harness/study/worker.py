@@ -96,15 +96,3 @@ def _broken(task: tuple, exc: BaseException) -> tuple[dict, None]:
     """The record of a case whose worker died (killed, out of memory)."""
     msg = f"worker lost: {type(exc).__name__}: {exc}"
     return _record(task, "failed", msg, "", _failed_rows(task[0], msg), task[3], math.nan), None
-
-
-def _warm_up(specs: list[dict]) -> None:
-    """Compile (or load from cache) every method's kernels before a timed serial study."""
-    seen = set()
-    for spec in sorted(specs, key=lambda s: s["disc"]["dx"], reverse=True):
-        if spec["method"] in seen:
-            continue
-        seen.add(spec["method"])
-        problem = get_problem(spec["problem"], **spec["problem_params"])
-        disc = Discretisation.from_dict(spec["disc"])
-        run_case(problem, spec["method"], disc, [3 * disc.dt], keep_fields=False)
