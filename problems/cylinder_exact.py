@@ -81,8 +81,8 @@ def spectrum(radius: float, d: float, b: float, L: float, drop_y: bool = False) 
     """G_k(omega) [E39], [E41] on an omega grid good for integrand frequencies up to L
     (L >= tau + r + d + R: cos(omega tau), psi_k(omega, r), G_k); pure, memoised.
 
-    drop_y=True omits the Y part of the eigenfunctions (a deliberately wrong variant the tests
-    use to show check (i) can fail)."""
+    drop_y=True omits the Y part of the eigenfunctions, psi_k -> J_k sin phi_k (a deliberately
+    wrong variant the tests use to show check (i) can fail)."""
     a = radius
     alpha = math.log(2.0) / b**2
     R = math.sqrt(TAIL / alpha)                     # exp(-alpha R^2) = exp(-TAIL)
@@ -126,10 +126,9 @@ def spectrum(radius: float, d: float, b: float, L: float, drop_y: bool = False) 
     ck.y_moments(omega, rq, frw, j0(xr), j1(xr), y0(xr), y1(xr), K, GY)
     with np.errstate(invalid="ignore", over="ignore"):
         ypart = np.where(cphi == 0.0, 0.0, cphi * GY)
-    if drop_y:
-        ypart = 0.0 * ypart
+    if drop_y:  # psi_k -> J_k sin phi_k: a broken transform pair (sin phi = 1 too would be
+        ypart = 0.0 * ypart      # the free pulse, which fails the wall check instead)
         cphi = 0.0 * cphi
-        sphi = np.ones_like(sphi)
     G = sphi * GJ - ypart
     # K from the spectral bound sum_j w omega |G_k| (|psi| <= ~1, checked in docs)
     eps = np.where(kk == 0, 1.0, 2.0)
