@@ -100,6 +100,25 @@ class Fields:
 
 
 @dataclass
+class ProbeSeries:
+    """p' at fixed points, recorded at given step numbers during :meth:`Method.advance_to`.
+
+    ``values[i, k]`` is p' at point i after step ``steps[k]`` (NaN until reached)."""
+
+    x: np.ndarray
+    y: np.ndarray
+    steps: np.ndarray
+    values: np.ndarray
+    next: int = 0
+
+    @classmethod
+    def at(cls, x, y, steps) -> ProbeSeries:
+        x, y = np.atleast_1d(np.asarray(x, float)), np.atleast_1d(np.asarray(y, float))
+        steps = np.unique(np.asarray(steps, dtype=np.int64))
+        return cls(x, y, steps, np.full((x.size, steps.size), np.nan))
+
+
+@dataclass
 class Timings:
     """Wall and CPU seconds by phase. Phases are exclusive: a phase timed inside another (a
     neighbour rebuild inside a step) is subtracted from the outer one, so the phases add up to
@@ -207,17 +226,50 @@ class Method(ABC):
         return int(round(t / self.disc.dt))
 
     def advance_to(self, t: float) -> Fields:
-        """Step until ``step*dt`` is the nearest level to t; return the fields there."""
+        """Step until ``step*dt`` is the nearest level to t; return the fields there.
+
+        With :meth:`record_probes` set, the chunks also stop at each probe step to sample
+        p' there (timed as the phase ``probe``)."""
         target = self.steps_for(t)
         limit = self.blowup_limit()
+        ps = self.probes
+        every = self.check_every
         with timed(self.timings, "step"):
             while self.step < target:
-                self._advance(min(self.check_every, target - self.step))
-                m = self._max_pressure()
-                if not m <= limit:  # also catches NaN
-                    raise DivergenceError(self.step, self.step * self.disc.dt, "p'", m)
+                stop = target
+                if ps is not None:
+                    while ps.next < ps.steps.size and ps.steps[ps.next] < self.step:
+                        ps.next += 1  # steps already passed cannot be sampled any more
+                    if ps.next < ps.steps.size and self.step < ps.steps[ps.next] < stop:
+                        stop = int(ps.steps[ps.next])
+                # chunks end on multiples of check_every, so probe stops add no checks
+                self._advance(min(every - self.step % every, stop - self.step))
+                if self.step % every == 0 or self.step == target:
+                    m = self._max_pressure()
+                    if not m <= limit:  # also catches NaN
+                        raise DivergenceError(self.step, self.step * self.disc.dt, "p'", m)
+                if ps is not None and ps.next < ps.steps.size and ps.steps[ps.next] == self.step:
+                    with timed(self.timings, "probe"):
+                        ps.values[:, ps.next] = self.probe(ps.x, ps.y)
+                    ps.next += 1
         self._after_advance()
         return self.fields()
+
+    #: set by :meth:`record_probes`
+    probes: ProbeSeries | None = None
+
+    def record_probes(self, x, y, steps) -> ProbeSeries:
+        """Sample p' at the points (x, y) after each of ``steps`` (step numbers) from now on;
+        the series fills in as :meth:`advance_to` passes them (step 0 is sampled at once)."""
+        self.probes = ProbeSeries.at(x, y, steps)
+        if self.probes.steps.size and self.probes.steps[0] == self.step:
+            self.probes.values[:, 0] = self.probe(self.probes.x, self.probes.y)
+            self.probes.next = 1
+        return self.probes
+
+    def probe(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """p' interpolated at the points (x, y) at the current step (nominal time step*dt)."""
+        raise NotImplementedError(f"method {self.name!r} cannot sample fields at points")
 
     @abstractmethod
     def _advance(self, n: int) -> None:

@@ -90,6 +90,18 @@ class Problem(ABC):
         """Obstacles and material regions in the domain; none by default (all fluid, ``medium``)."""
         return Geometry()
 
+    #: named points whose p' histories a run records, {name: (x, y)}; none by default
+    probes: dict[str, tuple[float, float]] = {}
+    #: (t0, t1): the time window of those histories; interval: their sampling interval (s)
+    probe_window: tuple[float, float] | None = None
+    probe_interval: float | None = None
+
+    def exact_history(self, x: np.ndarray, y: np.ndarray, times: np.ndarray) -> np.ndarray:
+        """Exact p' at a few points (n,) for many times (m,), shape (n, m); problems with a
+        faster route than one :meth:`exact` call a time override it."""
+        x, y = np.atleast_1d(np.asarray(x, float)), np.atleast_1d(np.asarray(y, float))
+        return np.stack([self.exact(x, y, float(t)).p for t in np.atleast_1d(times)], axis=1)
+
     def initial(self, x: np.ndarray, y: np.ndarray) -> ExactFields:
         """Initial fields: the exact solution at t = 0."""
         return self.exact(x, y, 0.0)

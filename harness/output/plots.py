@@ -34,6 +34,32 @@ def profile_along_y(problem: Problem, fields: dict[str, Fields], y0: float, path
     return save(fig, path, formats)
 
 
+def probe_histories(problem: Problem, histories: dict[str, dict], path: Path,
+                    formats=("png",)) -> list[Path]:
+    """p' against c0 t at each probe: every method's recorded history and the exact one
+    (``histories[method]``: the arrays of :func:`harness.analysis.norms.probe_errors`)."""
+    plt = pyplot()
+    names = list(problem.probes)
+    fig, axes = plt.subplots(len(names), 1, figsize=(8, 2.6 * len(names)), squeeze=False,
+                             sharex=True)
+    c0 = problem.medium.c0
+    for k, (ax, name) in enumerate(zip(axes[:, 0], names)):
+        exact_drawn = False
+        for method, h in histories.items():
+            tau = c0 * h["probe_t"]
+            if not exact_drawn:
+                ax.plot(tau, h["probe_exact"][k], "k-", lw=1.2, label="exact")
+                exact_drawn = True
+            ax.plot(tau, h["probe_p"][k], "--", lw=1.0, label=method)
+        px, py = problem.probes[name]
+        ax.set_ylabel(f"p' at {name}")
+        ax.set_title(f"{name} = ({px:.3g}, {py:.3g}) m", fontsize=9)
+    axes[-1, 0].set_xlabel("c0 t (m)")
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle(f"{problem.name}: pressure histories at the probes")
+    return save(fig, path, formats)
+
+
 def pressure_maps(problem: Problem, fields: dict[str, Fields], path: Path,
                   formats=("png",)) -> list[Path]:
     """One row per method: its p', the exact p' at the same points and time (one colour scale

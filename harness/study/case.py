@@ -5,10 +5,13 @@ import math
 import time
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from methods import DivergenceError, Discretisation, Fields, get_method
+from methods.base import Method
 from problems import Problem
 
-from ..analysis.norms import error_norms
+from ..analysis.norms import error_norms, probe_errors, probe_steps
 
 EPS_KEYS = ("eps_pre", "eps_vel", "eps_rho", "eps_pre_max", "eps_vel_max", "eps_rho_max")
 
@@ -20,6 +23,8 @@ class CaseResult:
     records: list[dict]
     fields: dict[float, Fields] = field(default_factory=dict)
     method: object | None = None
+    #: the probe histories and their exact values (problems with probes), else empty
+    probes: dict = field(default_factory=dict)
 
 
 def base_row(problem: Problem, method_name: str, disc: Discretisation) -> dict:
@@ -49,8 +54,10 @@ def run_case(problem: Problem, method_name: str, disc: Discretisation, times: li
     """Run one method to each output time; a blow-up is recorded, not raised.
 
     Each record carries the errors [E24] at that time and the cumulative wall/CPU seconds by
-    phase up to it (setup, neighbour search, stepping; the phases are exclusive).
-    ``progress`` shows a bar (tqdm) once the run has taken more than a few seconds.
+    phase up to it (setup, neighbour search, stepping, probe sampling; the phases are
+    exclusive). For a problem with probes the method records p' there over the probe window;
+    the records at or after its end carry the probe errors [E44], and ``probes`` the
+    histories. ``progress`` shows a bar (tqdm) once the run has taken more than a few seconds.
     """
     cls = get_method(method_name)
     row0 = base_row(problem, method_name, disc)
@@ -64,6 +71,10 @@ def run_case(problem: Problem, method_name: str, disc: Discretisation, times: li
         bar = tqdm(total=method.steps_for(max(times)), desc=method_name, unit="step", delay=3,
                    leave=False)
     tick = None if bar is None else (lambda n: bar.update(n - bar.n))
+    series = None
+    if problem.probes and type(method).probe is not Method.probe:
+        xy = np.array(list(problem.probes.values()))
+        series = method.record_probes(xy[:, 0], xy[:, 1], probe_steps(problem, disc.dt))
     for t in sorted(times):
         row = {**row0, "t": t}
         if failure is None:
@@ -77,6 +88,10 @@ def run_case(problem: Problem, method_name: str, disc: Discretisation, times: li
         if failure is not None:
             row.update({k: math.nan for k in EPS_KEYS}, t_actual=math.nan, n_error_points=0,
                        diverged=True, error=failure)
+        if series is not None and failure is None and series.next == series.steps.size:
+            if not result.probes:
+                scores, result.probes = probe_errors(problem, series, disc.dt)
+            row.update(scores)
         row.update(method.info, steps=method.step, wall_s=time.perf_counter() - w0,
                    cpu_s=time.process_time() - c0)
         for phase, v in method.timings.wall.items():

@@ -162,6 +162,18 @@ def summary(rows: list[dict]) -> str:
                                          for r in rows], "text")
 
 
+def probe_rows(problem: Problem, histories: dict[str, dict]) -> list[dict]:
+    """Tidy rows (method, probe, t, c0 t, p', exact p') of the recorded probe histories."""
+    c0 = problem.medium.c0
+    out = []
+    for method, h in histories.items():
+        for k, name in enumerate(h["probe_names"]):
+            for t, p, e in zip(h["probe_t"], h["probe_p"][k], h["probe_exact"][k]):
+                out.append({"method": method, "probe": str(name), "t": float(t),
+                            "c0_t": float(c0 * t), "p": float(p), "p_exact": float(e)})
+    return out
+
+
 def execute(problem: Problem, names: list[str], disc: Discretisation, times: list[float],
             out: Path, stem: str = "runs", maps: bool = True,
             warnings: dict[str, str] | None = None,
@@ -171,8 +183,11 @@ def execute(problem: Problem, names: list[str], disc: Discretisation, times: lis
     prov = provenance()  # the code as it is when the run starts
     rows, fields, failed = [], {}, False
     saved: list[Path] = []
+    histories: dict[str, dict] = {}
     for name in names:
         res = run_case(problem, name, disc, times, progress=True)
+        if res.probes:
+            histories[name] = res.probes
         if save_fields is not None and res.fields:
             saved += save_vtk(save_fields, problem, name, get_method(name).family, res.fields)
         for r in res.records:
@@ -189,6 +204,11 @@ def execute(problem: Problem, names: list[str], disc: Discretisation, times: lis
                                       "methods": names, "discretisation": disc.as_dict(),
                                       "output_times": times, **prov})
     written = [f"{stem}.csv", f"{meta}.json"]
+    if histories:
+        prb = "probes" if stem == "runs" else f"{stem}_probes"
+        write_csv(out / f"{prb}.csv", probe_rows(problem, histories))
+        plots.probe_histories(problem, histories, out / prb)
+        written += [f"{prb}.csv", f"{prb}.png"]
     if fields:
         prof = "profile_y0" if stem == "runs" else stem
         plots.profile_along_y(problem, fields, 0.0, out / prof)

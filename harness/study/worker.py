@@ -72,6 +72,8 @@ def run_spec(task: tuple) -> tuple[dict, dict | None]:
         error = next((r["error"] for r in rows if r["error"]), "")
         if capture is not None and res.fields:
             arrays = capture(problem, disc, res.fields)
+        if res.probes:  # the histories are always kept: small, and what the probes are for
+            arrays = {**(arrays or {}), **res.probes}
         if save and res.fields:
             save_vtk(Path(save) / key, problem, spec["method"], get_method(spec["method"]).family,
                      res.fields)

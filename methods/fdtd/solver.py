@@ -10,7 +10,7 @@ from problems.base import Problem
 
 from . import ops as fdtd_ops
 from .cutcell import WallFractions, conformal_fractions, effective_volume, staircase_fractions
-from ..base import Discretisation, Fields, Method, Samples
+from ..base import Discretisation, Fields, Method, Samples, timed
 from ..options import MethodOptions, option
 
 WALLS = ("conformal", "staircase")
@@ -95,11 +95,11 @@ class FDTD(Method):
         self.P = np.meshgrid(xc, yc, indexing="ij")
         self.U = np.meshgrid(self.xf, yc, indexing="ij")
         self.V = np.meshgrid(xc, self.yf, indexing="ij")
-        e0 = pb.exact(*self.P, 0.0)
-        self.p = np.ascontiguousarray(e0.p)
         t_half = -0.5 * d.dt
-        self.u = np.ascontiguousarray(pb.exact(*self.U, t_half).u)
-        self.v = np.ascontiguousarray(pb.exact(*self.V, t_half).v)
+        with timed(self.timings, "exact"):  # the problem's cost, not the method's
+            self.p = np.ascontiguousarray(pb.exact(*self.P, 0.0).p)
+            self.u = np.ascontiguousarray(pb.exact(*self.U, t_half).u)
+            self.v = np.ascontiguousarray(pb.exact(*self.V, t_half).v)
         self.u[0, :] = self.u[-1, :] = 0.0  # rigid walls
         self.v[:, 0] = self.v[:, -1] = 0.0
         self.cu = d.dt / (med.rho0 * d.dx)
@@ -193,6 +193,31 @@ class FDTD(Method):
                       u=Samples(self.U[0].ravel(), self.U[1].ravel(), th, self.u.ravel().copy()),
                       v=Samples(self.V[0].ravel(), self.V[1].ravel(), th, self.v.ravel().copy()),
                       rho=Samples(P.x, P.y, tn, P.values / c0**2))
+
+    def probe(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """p' at the points by bilinear interpolation of the cell-centred pressure [E42] (exact
+        for linear fields); with obstacles, solid cells drop out and the fluid cells' weights
+        are renormalised."""
+        x, y = np.atleast_1d(np.asarray(x, float)), np.atleast_1d(np.asarray(y, float))
+        d = self.disc.dx
+        xc, yc = self.xc, self.yc
+        if np.any((x < xc[0]) | (x > xc[-1]) | (y < yc[0]) | (y > yc[-1])):
+            raise ValueError(f"probe points must lie within the cell centres' box "
+                             f"[{xc[0]:g}, {xc[-1]:g}] x [{yc[0]:g}, {yc[-1]:g}]")
+        fx, fy = (x - xc[0]) / d, (y - yc[0]) / d
+        i = np.clip(np.floor(fx).astype(np.int64), 0, xc.size - 2)
+        j = np.clip(np.floor(fy).astype(np.int64), 0, yc.size - 2)
+        tx, ty = fx - i, fy - j
+        w = np.stack([(1 - tx) * (1 - ty), tx * (1 - ty), (1 - tx) * ty, tx * ty])
+        ii = np.stack([i, i + 1, i, i + 1])
+        jj = np.stack([j, j, j + 1, j + 1])
+        if self.walls is not None:
+            w = w * self.walls.fluid[ii, jj]
+            total = w.sum(axis=0)
+            if np.any(total == 0):
+                raise ValueError("a probe point has no fluid cell among its four neighbours")
+            w = w / total
+        return np.sum(w * self.p[ii, jj], axis=0)
 
     def energy(self) -> float:
         """Discrete energy the Yee scheme conserves exactly (with rigid walls, no driving):

@@ -20,6 +20,7 @@ from .kernels import KERNELS, get_kernel
 from ..layouts import perturb, regular_lattice
 from . import wall_ops
 from .neighbours import NeighbourList, cell_order
+from .probe import KernelProbe
 from .wall_layouts import Cloud, cut_lattice, fitted, perturb_in_fluid, wall_layers
 from .walls import WALLS, Walls, lattice_kernel_sum, mirror_sources, shape_rows
 
@@ -193,7 +194,8 @@ class SPH(Method):
         self._active = np.flatnonzero(self.bnd.movable).astype(np.int64)
         self.x, self.y = x, y
         n = x.size
-        e0 = pb.exact(x, y, 0.0)
+        with timed(self.timings, "exact"):  # the problem's cost, not the method's
+            e0 = pb.exact(x, y, 0.0)
         self.rho = np.ascontiguousarray(e0.rho)
         self.u, self.v = np.ascontiguousarray(e0.u), np.ascontiguousarray(e0.v)
         self.drho = np.zeros(n)
@@ -352,6 +354,17 @@ class SPH(Method):
         p = self.rho[:nf] * c0**2
         return Fields(step=self.step, t=tn, p=Samples(x, y, tn, p), u=Samples(x, y, tn, u),
                       v=Samples(x, y, tn, v), rho=Samples(x, y, tn, self.rho[:nf].copy()))
+
+    _probe: KernelProbe | None = None
+
+    def probe(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """p' at the points by the corrected kernel interpolation [E42] over the fluid
+        particles (exact for linear fields), volumes ``m_j/rho_j``, at t_n."""
+        nf, med = self.n_fluid, self.problem.medium
+        if self._probe is None or not self._probe.matches(x, y):
+            self._probe = KernelProbe(self.kernel, self.disc.h, self.x[:nf], self.y[:nf], x, y,
+                                      self.skin_factor * self.disc.dx)
+        return self._probe(self.x, self.y, self.mass, self.rho, med.rho0, med.c0**2)
 
     def energy(self) -> float:
         """Acoustic energy of the fluid ``sum V_i (p'_i^2/(2 rho0 c0^2) + rho0 |u_i|^2/2)`` at
