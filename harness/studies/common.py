@@ -1,6 +1,8 @@
 """Case builders and figure helpers shared by the Gaussian-pulse studies."""
 from __future__ import annotations
 
+import math
+
 import pandas as pd
 
 from methods import get_method
@@ -51,9 +53,35 @@ def convergence_cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
 
 
 def solver_seconds(rows: pd.DataFrame) -> pd.Series:
-    """A case's cost to a time: its solver's wall seconds (set-up, neighbour search, stepping),
-    not the error evaluation (the exact solution's tables are not the method's cost)."""
-    return rows[["wall_setup_s", "wall_neighbour_s", "wall_step_s"]].sum(axis=1)
+    """A case's cost to a time: its solver's wall seconds (set-up, neighbour search, stepping,
+    probe sampling), not the error evaluation (the exact solution's tables are not the
+    method's cost)."""
+    phases = ["wall_setup_s", "wall_neighbour_s", "wall_step_s", "wall_probe_s"]
+    return rows.reindex(columns=phases).fillna(0.0).sum(axis=1)
+
+
+def seconds_to_reach(g: pd.DataFrame, metric: str, targets) -> dict:
+    """Wall seconds one combination needs to reach each target of ``metric``, from its levels
+    ``g`` (columns dx, metric, wall_s): log-log interpolation between the first level (coarse
+    to fine) at or below the target and the level before it (NaN when no level reaches it;
+    never extrapolated); where the coarsest level already reaches it, its seconds, an upper
+    bound (``bound_<target>`` True). Keys ``wall_s_to_<target>`` and ``bound_<target>``."""
+    g = g.dropna(subset=[metric]).sort_values("dx", ascending=False)
+    e, w = g[metric].to_numpy(), g.wall_s.to_numpy()
+    row = {}
+    for tgt in targets:
+        sec = math.nan
+        row[f"bound_{tgt:g}"] = bool(len(g)) and bool(e[0] <= tgt)
+        for k in range(len(g)):
+            if e[k] <= tgt:
+                if k == 0:
+                    sec = w[0]
+                else:  # the first level below the target and the one before it
+                    f = (math.log(tgt) - math.log(e[k - 1])) / (math.log(e[k]) - math.log(e[k - 1]))
+                    sec = math.exp(math.log(w[k - 1]) + f * (math.log(w[k]) - math.log(w[k - 1])))
+                break
+        row[f"wall_s_to_{tgt:g}"] = sec
+    return row
 
 
 def methods_in(rows: pd.DataFrame) -> list[str]:

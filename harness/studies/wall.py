@@ -19,7 +19,7 @@ from ..analysis.fits import loglog_slope
 from ..output import style
 from ..output.tables import fmt_e, layout_label, markdown, write_table
 from ..study.spec import CaseSpec, Study, StudyData
-from .common import dash, line_styles, solver_seconds
+from .common import dash, line_styles, seconds_to_reach, solver_seconds
 
 THETA, THETAS = 30.0, (0.0, 15.0, 45.0)
 LEVELS = {"particle": (0.24, 0.12, 0.06, 0.03), "grid": (0.24, 0.12, 0.06, 0.03, 0.015)}
@@ -113,30 +113,11 @@ def orders(s: pd.DataFrame) -> pd.DataFrame:
 
 def cost_to_reach(s: pd.DataFrame, targets=TARGETS) -> pd.DataFrame:
     """Wall seconds each combination needs to reach each target eps_pre at theta 30 and the last
-    output time: log-log interpolation between the first level (coarse to fine) at or below
-    the target and the level before it (NaN when no level reaches it; never extrapolated);
-    where the coarsest level already reaches it, its seconds, an upper bound
-    (``bound_<target>`` True)."""
+    output time (:func:`~harness.studies.common.seconds_to_reach`)."""
     t1 = s.t.max()
-    out = []
-    for label, g in s[(s.theta == THETA) & (s.t == t1)].groupby("label", sort=False):
-        g = g.dropna(subset=["eps_pre"]).sort_values("dx", ascending=False)
-        row = dict(label=label)
-        for tgt in targets:
-            sec = math.nan
-            row[f"bound_{tgt:g}"] = bool(len(g)) and bool(g.eps_pre.iloc[0] <= tgt)
-            e, w = g.eps_pre.to_numpy(), g.wall_s.to_numpy()
-            for k in range(len(g)):
-                if e[k] <= tgt:
-                    if k == 0:
-                        sec = w[0]
-                    else:  # the first level below the target and the one before it
-                        f = (math.log(tgt) - math.log(e[k - 1])) / (math.log(e[k]) - math.log(e[k - 1]))
-                        sec = math.exp(math.log(w[k - 1]) + f * (math.log(w[k]) - math.log(w[k - 1])))
-                    break
-            row[f"wall_s_to_{tgt:g}"] = sec
-        out.append(row)
-    return pd.DataFrame(out)
+    return pd.DataFrame([dict(label=label, **seconds_to_reach(g, "eps_pre", targets))
+                         for label, g in s[(s.theta == THETA) & (s.t == t1)].groupby(
+                             "label", sort=False)])
 
 
 def report(data: StudyData) -> list[str]:

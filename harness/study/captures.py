@@ -52,4 +52,29 @@ def capture_wall_error(problem, disc: Discretisation, fields: dict) -> dict[str,
             "err": (s.values[near] - exact).astype(np.float32)}
 
 
-CAPTURES: dict[str, Callable] = {"snapshot": capture_snapshot, "wall_error": capture_wall_error}
+def capture_pressure_grid(problem, disc: Discretisation, fields: dict) -> dict[str, np.ndarray]:
+    """p' at each output time averaged over the squares of side dx of the lattice ``i*dx``
+    (any layout; NaN where no fluid point falls, e.g. in an obstacle), float32: maps that
+    compare layouts and methods cell by cell."""
+    out: dict[str, np.ndarray] = {}
+    d = problem.domain
+    xs, ys = d.lattice(disc.dx)
+    for i, t in enumerate(sorted(fields)):
+        f = fields[t]
+        s = f.p
+        keep = problem.geometry.fluid_mask(s.x, s.y)  # FDTD returns the solid's cells too
+        ix = np.clip(np.round((s.x[keep] - xs[0]) / disc.dx).astype(np.int64), 0, xs.size - 1)
+        iy = np.clip(np.round((s.y[keep] - ys[0]) / disc.dx).astype(np.int64), 0, ys.size - 1)
+        flat = iy * xs.size + ix
+        total = np.bincount(flat, weights=s.values[keep], minlength=xs.size * ys.size)
+        count = np.bincount(flat, minlength=xs.size * ys.size)
+        with np.errstate(invalid="ignore"):
+            grid = (total / count).reshape(ys.size, xs.size)
+        out[f"t_{i}"] = np.array([f.t, f.step])
+        out[f"map_{i}"] = grid.astype(np.float32)
+        out[f"map_axes_{i}"] = np.array([xs[0], ys[0], disc.dx])
+    return out
+
+
+CAPTURES: dict[str, Callable] = {"snapshot": capture_snapshot, "wall_error": capture_wall_error,
+                                 "pressure_grid": capture_pressure_grid}

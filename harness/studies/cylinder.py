@@ -1,0 +1,324 @@
+"""cylinder: the CAA workshop's pulse scattered by a rigid cylinder [E38]-[E44]: every method x
+wall treatment x layout at D/10, D/20, D/40 (grids two levels finer, cheap), the probe histories
+against the exact ones, observed orders, the accuracy-cost plane (docs/usage.md).
+
+Each method declares how it realises walls (``wall_option``) and its layouts; the study
+iterates them. Each method runs at its own best-practice Courant number (:data:`CFL`); a
+check block reruns the D/20 cases at C 0.1 to show what that choice costs in accuracy.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from methods import get_method
+from problems import get_problem
+
+from ..analysis.fits import loglog_slope
+from ..output import style
+from ..output.tables import fmt_e, layout_label, markdown, write_table
+from ..study.spec import CaseSpec, Study, StudyData
+from .common import dash, line_styles, seconds_to_reach, solver_seconds
+
+LEVELS = {"particle": (0.1, 0.05, 0.025), "grid": (0.1, 0.05, 0.025, 0.0125, 0.00625)}
+FIGURE_DX = 0.05  # D/20: the workshop figure and the maps
+SEEDS = (0, 1, 2)
+#: at the finest particle level one seed per perturbed layout (cost: docs/usage.md)
+FINEST_SEEDS = (0,)
+DELTAS = (0.05, 0.10)
+#: each family's Courant number: SPH's error barely moves with C below 0.9 (study sweep-cfl),
+#: Yee's limit is 1/sqrt(2); the check block measures the difference at C 0.1
+CFL = {"particle": 0.3, "grid": 0.5}
+CHECK_CFL = 0.1
+QUICK = dict(levels={"particle": (0.2, 0.14), "grid": (0.2, 0.14, 0.1)}, figure_dx=0.14,
+             seeds=(0,), deltas=(0.10,))
+TARGETS = (1e-2, 3e-3)
+METRIC = "probe_rms"
+#: the exact histories' table: c0 t = 6, 6.5, ..., 10
+TABLE_TAUS = tuple(6.0 + 0.5 * k for k in range(9))
+
+
+def _layouts(method: str, seeds, deltas) -> list[tuple[str, float, int]]:
+    cls = get_method(method)
+    out = [("regular", 0.0, 0)]
+    if "perturbed" in cls.layouts:
+        out += [("perturbed", d, s) for d in deltas for s in seeds]
+    if "fitted" in cls.layouts:
+        out.append(("fitted", 0.0, 0))
+    return out
+
+
+def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
+    """Every method x treatment x layout at each level of its family, to the last output
+    time; the D/20 regular and fitted cases to every output time, keeping p' maps; a check
+    block at C 0.1."""
+    q = QUICK if quick else dict(levels=LEVELS, figure_dx=FIGURE_DX, seeds=SEEDS, deltas=DELTAS)
+    # the maps need every output time; the other cases only the last (each time's exact
+    # field costs a table of seconds)
+    every = get_problem("cylinder").output_times
+    out = []
+    for m in methods:
+        cls = get_method(m)
+        if not hasattr(cls, "wall_option"):
+            continue  # a method without walls has no place in this study
+        option, treatments = cls.wall_option
+        levels = q["levels"][cls.family]
+        for tr in treatments:
+            for dx in levels:
+                finest = dx == min(levels) and not quick and cls.family != "grid"
+                for lay, d, s in _layouts(m, FINEST_SEEDS if finest else q["seeds"], q["deltas"]):
+                    keep = dx == q["figure_dx"] and lay != "perturbed"
+                    out.append(CaseSpec("cylinder", m, {"dx": dx, "layout": lay, "delta": d,
+                                                        "seed": s, option: tr,
+                                                        "cfl": CFL[cls.family]},
+                                        times=every if keep else every[-1:],
+                                        tags={"treatment": tr, "block": "dx"},
+                                        capture="pressure_grid" if keep else ""))
+            out.append(CaseSpec("cylinder", m, {"dx": q["figure_dx"], "layout": "regular",
+                                                option: tr, "cfl": CHECK_CFL},
+                                times=every[-1:], tags={"treatment": tr, "block": "cfl"}))
+    return out
+
+
+def _label(row) -> str:
+    lay = {"regular": "cut" if row.method != "fdtd" else "grid", "fitted": "fitted"}.get(
+        row.layout, layout_label(row.delta))
+    return f"{row.method} {row.treatment}, {lay}"
+
+
+def summarise(rows: pd.DataFrame) -> pd.DataFrame:
+    """Mean (and sample std) over seeds per method x treatment x layout x dx x C x output time
+    of the probe errors [E44], eps_pre, energy and wall seconds; failed seeds are counted."""
+    keys = ["block", "method", "treatment", "layout", "delta", "dx", "cfl", "t"]
+    r = rows.copy()
+    for c in ("energy_rel", METRIC, "probe_max", "probe_rms_A", "probe_rms_B", "probe_rms_C"):
+        if c not in r:
+            r[c] = np.nan
+    r["wall_s"] = solver_seconds(r)
+    r["cfl"] = r["cfl"].round(6)
+    g = r.groupby(keys, sort=False)
+    out = g.agg(n_seeds=("seed", "size"), n_failed=("eps_pre", lambda s: int(s.isna().sum())),
+                probe_rms=(METRIC, "mean"),
+                probe_rms_std=(METRIC, lambda s: float(s.std(ddof=1)) if s.notna().sum() > 1
+                               else np.nan),
+                probe_max=("probe_max", "mean"), probe_rms_A=("probe_rms_A", "mean"),
+                probe_rms_B=("probe_rms_B", "mean"), probe_rms_C=("probe_rms_C", "mean"),
+                eps_pre=("eps_pre", "mean"), energy_rel=("energy_rel", "mean"),
+                wall_s=("wall_s", "mean"), n_points=("n_points", "mean")).reset_index()
+    out.insert(4, "label", [_label(x) for x in out.itertuples()])
+    return out
+
+
+def orders(s: pd.DataFrame) -> pd.DataFrame:
+    """Least-squares orders in dx of the probe error and of eps_pre at the last time."""
+    out = []
+    last = s[(s.block == "dx") & (s.t == s.t.max())]
+    for label, g in last.groupby("label", sort=False):
+        g = g.sort_values("dx")
+        row = dict(label=label, n_levels=len(g), dx_min=g.dx.min(), dx_max=g.dx.max())
+        for col in (METRIC, "eps_pre"):
+            ok = g.dropna(subset=[col])
+            row[f"order_{col}"] = loglog_slope(ok.dx, ok[col]) if len(ok) > 1 else math.nan
+        out.append(row)
+    return pd.DataFrame(out)
+
+
+def cost_to_reach(s: pd.DataFrame, targets=TARGETS) -> pd.DataFrame:
+    """Wall seconds each combination needs to reach each target probe error
+    (:func:`~harness.studies.common.seconds_to_reach`)."""
+    last = s[(s.block == "dx") & (s.t == s.t.max())]
+    return pd.DataFrame([dict(label=label, **seconds_to_reach(g, METRIC, targets))
+                         for label, g in last.groupby("label", sort=False)])
+
+
+def exact_probes(problem) -> pd.DataFrame:
+    """The exact p' histories at the probes at c0 t = 6, 6.5, ..., 10."""
+    c0 = problem.medium.c0
+    t = np.array(TABLE_TAUS) / c0
+    xy = np.array(list(problem.probes.values()))
+    p = problem.exact_history(xy[:, 0], xy[:, 1], t)
+    return pd.DataFrame({"c0_t": TABLE_TAUS, "t": t,
+                         **{name: p[k] for k, name in enumerate(problem.probes)}})
+
+
+def _problem(data: StudyData):
+    """The study's problem: the cases run the defaults."""
+    return get_problem("cylinder")
+
+
+def report(data: StudyData) -> list[str]:
+    problem = _problem(data)
+    files = []
+    ex = exact_probes(problem)
+    files += write_table(data.out, "exact_probes", ex, markdown(
+        ["c0 t", "t (s)"] + list(problem.probes),
+        [[f"{x.c0_t:g}", f"{x.t:.6g}"] + [f"{getattr(x, k):.12e}" for k in problem.probes]
+         for x in ex.itertuples()]) + "\nThe exact p' [E38]-[E40] at the probes (r = 5 m at 90, "
+        "135, 180 degrees), amplitude 1 Pa.\n", "cylinder: exact probe histories")
+    s = summarise(data.rows)
+    last = s[s.t == s.t.max()]
+    main = last[last.block == "dx"]
+    lines = [[x.label, f"{x.dx:g}", f"{x.cfl:g}",
+              fmt_e(x.probe_rms, 3) + (f" ± {fmt_e(x.probe_rms_std, 1)} (n={x.n_seeds - x.n_failed})"
+                                       if x.n_seeds > 1 else ""),
+              fmt_e(x.probe_max, 3), fmt_e(x.probe_rms_A, 2), fmt_e(x.probe_rms_B, 2),
+              fmt_e(x.probe_rms_C, 2), fmt_e(x.eps_pre, 3),
+              "" if pd.isna(x.energy_rel) else f"{x.energy_rel:.5f}", f"{x.wall_s:.3g}",
+              int(x.n_points)] for x in main.itertuples()]
+    files += write_table(data.out, "cylinder", s, markdown(
+        ["method treatment, layout", "dx", "C", "probe RMS", "probe max", "A", "B", "C rms",
+         "eps_pre", "E/E0", "wall s", "points"], lines)
+        + f"\nProbe errors [E44] over 6 <= c0 t <= 10 (RMS and max of each history over the "
+        "exact history's peak; probe RMS and max: the largest over A, B, C), mean over seeds; "
+        f"eps_pre [E24] over the error region [E43] at c0 t = {problem.taus[-1]:g}; E/E0: the "
+        "fluid's energy over its initial value; wall s: the solver's wall-clock seconds (set-up, "
+        "neighbour search, stepping, probe sampling; not the error evaluation), cases run two "
+        "at a time, each code path run once untimed first in its process.\n",
+        "cylinder: probe and field errors by method, wall treatment, layout and dx")
+    o = orders(s)
+    files += write_table(data.out, "orders", o, markdown(
+        ["method treatment, layout", "order (probe RMS)", "order (eps_pre)", "levels", "dx range"],
+        [[x.label, f"{x.order_probe_rms:.2f}", f"{x.order_eps_pre:.2f}", x.n_levels,
+          f"{x.dx_min:g}-{x.dx_max:g}"] for x in o.itertuples()])
+        + "\nLeast-squares slopes of log error against log dx (mean over seeds per level).\n",
+        "cylinder: observed orders")
+    c = cost_to_reach(s)
+    cols = [k for k in c.columns if k.startswith("wall_s_to_")]
+    ranked = c.sort_values(cols[0], na_position="last")
+
+    def cell(x, k):
+        if pd.isna(x[k]):
+            return "not reached"
+        return ("<= " if x[f"bound_{k[10:]}"] else "") + f"{x[k]:.3g}"
+    files += write_table(data.out, "cost", ranked, markdown(
+        ["method treatment, layout"] + [f"wall s to probe RMS {k[10:]}" for k in cols],
+        [[x["label"]] + [cell(x, k) for k in cols] for x in ranked.to_dict("records")])
+        + "\nWall seconds to c0 t = 10 interpolated log-log between the two levels that bracket "
+        "the target probe error (never extrapolated; <=: the coarsest level already reaches it), "
+        "cases run two at a time.\n", "cylinder: the accuracy-cost plane, seconds to reach a "
+        "given probe error")
+    chk = _courant_check(last)
+    if len(chk):
+        files += write_table(data.out, "courant", chk, markdown(
+            ["method treatment", "dx", "C", "probe RMS", "eps_pre", "wall s"],
+            [[f"{x.method} {x.treatment}", f"{x.dx:g}", f"{x.cfl:g}", fmt_e(x.probe_rms, 3),
+              fmt_e(x.eps_pre, 3), f"{x.wall_s:.3g}"] for x in chk.itertuples()])
+            + "\nThe regular (cut / grid) case of each method at the study's Courant number and "
+            f"at C {CHECK_CFL:g}.\n", "cylinder: what each method's Courant number costs")
+    files += _figures(main, data.out)
+    files += _workshop_figure(data, problem)
+    files += _maps(data, problem)
+    return files
+
+
+def _courant_check(last: pd.DataFrame) -> pd.DataFrame:
+    chk = last[last.block == "cfl"]
+    if not len(chk):
+        return chk
+    ref = last[(last.block == "dx") & (last.layout == "regular")
+               & np.isin(last.dx, chk.dx.unique())]
+    keys = ["method", "treatment", "dx", "cfl", "probe_rms", "eps_pre", "wall_s"]
+    return pd.concat([ref[keys], chk[keys]]).sort_values(["method", "treatment", "cfl"])
+
+
+def _figures(main: pd.DataFrame, out) -> list[str]:
+    plt = style.pyplot()
+    files = []
+    for x_col, name, xlabel in (("dx", "cylinder_error_dx", "dx (m)"),
+                                ("wall_s", "cylinder_accuracy_cost", "wall-clock seconds")):
+        fig, ax = plt.subplots(figsize=(7.5, 5.2))
+        for (label, m, d, lay), g in main.groupby(["label", "method", "delta", "layout"],
+                                                  sort=False):
+            g = g.sort_values("dx")
+            mk = {"mirror": "o", "dummy": "s", "staircase": "^", "conformal": "v"}.get(
+                g.treatment.iloc[0], "x")
+            ax.loglog(g[x_col], g[METRIC], ":" if lay == "fitted" else dash(d),
+                      color=line_styles(m).get("color"), marker=mk, ms=4, label=label)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("probe error (RMS over 6 <= c0 t <= 10, / peak)")
+        ax.set_title("cylinder: " + ("probe error against dx" if x_col == "dx"
+                                     else "probe error against cost"))
+        if x_col == "wall_s":
+            for tgt in TARGETS:
+                ax.axhline(tgt, color="0.6", lw=0.7, ls="--")
+        ax.legend(fontsize=6, ncol=2)
+        files += [p.name for p in style.save(fig, out / name, ("png", "svg"))]
+    return files
+
+
+def _kept(data: StudyData, dx: float) -> list[tuple[str, dict]]:
+    """(label, arrays) of the stored regular and fitted cases at dx, in case order."""
+    r = data.rows
+    keep = r[(r.status == "done") & (r.block == "dx") & np.isclose(r.dx, dx)
+             & (r.layout != "perturbed")].drop_duplicates("case")
+    out = []
+    for x in keep.itertuples():
+        if data.store.npz_path(x.case).exists():
+            out.append((_label(x), data.store.arrays(x.case)))
+    return out
+
+
+def _figure_dx(data: StudyData) -> float:
+    return QUICK["figure_dx"] if data.quick else FIGURE_DX
+
+
+def _workshop_figure(data: StudyData, problem) -> list[str]:
+    """The workshop's figure: p' against c0 t at A, B, C, every method at D/20."""
+    kept = _kept(data, _figure_dx(data))
+    if not kept:
+        return []
+    plt = style.pyplot()
+    names = list(problem.probes)
+    fig, axes = plt.subplots(len(names), 1, figsize=(8, 8.5), sharex=True, squeeze=False)
+    c0 = problem.medium.c0
+    t = np.linspace(*problem.probe_window, 801)
+    xy = np.array(list(problem.probes.values()))
+    exact = problem.exact_history(xy[:, 0], xy[:, 1], t)
+    for k, (ax, name) in enumerate(zip(axes[:, 0], names)):
+        ax.plot(c0 * t, exact[k], "k-", lw=2.0, alpha=0.5, label="exact")
+        for label, a in kept:
+            m = label.split()[0]
+            ls = ":" if "fitted" in label else ("--" if "mirror" in label or "staircase" in label
+                                                else "-")
+            ax.plot(c0 * a["probe_t"], a["probe_p"][k], ls, lw=0.9,
+                    color=line_styles(m).get("color"), label=label)
+        ax.set_ylabel(f"p' at {name}")
+        ax.set_title(f"{name}: r = {problem.probe_radius:g} m, "
+                     f"{math.degrees(math.atan2(xy[k, 1], xy[k, 0])):.0f} degrees", fontsize=9)
+    axes[-1, 0].set_xlabel("c0 t (m)")
+    axes[0, 0].legend(fontsize=6, ncol=3)
+    fig.suptitle(f"cylinder: pressure histories at dx = {_figure_dx(data):g} m "
+                 f"(D/{1 / _figure_dx(data):.0f})")
+    return [p.name for p in style.save(fig, data.out / "cylinder_probes", ("png", "svg"))]
+
+
+def _maps(data: StudyData, problem) -> list[str]:
+    """p' at c0 t = 6, 8, 10 of each method and treatment at D/20 (cut lattice / grid)."""
+    kept = [(lab, a) for lab, a in _kept(data, _figure_dx(data)) if "fitted" not in lab]
+    if not kept:
+        return []
+    plt = style.pyplot()
+    ntime = sum(1 for k in kept[0][1] if k.startswith("map_") and not k.startswith("map_axes"))
+    fig, axes = plt.subplots(len(kept), ntime, figsize=(3.2 * ntime, 3.0 * len(kept)),
+                             squeeze=False)
+    c0 = problem.medium.c0
+    for row, (label, a) in enumerate(kept):
+        for i in range(ntime):
+            grid = a[f"map_{i}"]
+            x0, y0, s = a[f"map_axes_{i}"]
+            ext = (x0 - s / 2, x0 + s * (grid.shape[1] - 0.5), y0 - s / 2,
+                   y0 + s * (grid.shape[0] - 0.5))
+            ax = axes[row, i]
+            ax.imshow(grid, origin="lower", extent=ext, cmap="RdBu_r", vmin=-0.1, vmax=0.1)
+            ax.set_title(f"{label}, c0 t = {c0 * a[f't_{i}'][0]:.3g}", fontsize=7)
+            ax.set_xticks([])
+            ax.set_yticks([])
+    fig.suptitle("cylinder: p' (Pa; colour scale +-0.1)")
+    return [p.name for p in style.save(fig, data.out / "cylinder_maps", ("png",))]
+
+
+STUDY = Study("cylinder", "the CAA workshop's pulse scattered by a rigid cylinder: methods x wall "
+              "treatments x layouts against dx, probe histories, accuracy against cost", cases,
+              report)
