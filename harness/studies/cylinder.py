@@ -25,8 +25,6 @@ from .common import dash, line_styles, seconds_to_reach, solver_seconds
 LEVELS = {"particle": (0.1, 0.05, 0.025), "grid": (0.1, 0.05, 0.025, 0.0125, 0.00625)}
 FIGURE_DX = 0.05  # D/20: the workshop figure and the maps
 SEEDS = (0, 1, 2)
-#: at the finest particle level one seed per perturbed layout (cost: docs/usage.md)
-FINEST_SEEDS = (0,)
 DELTAS = (0.05, 0.10)
 #: each family's Courant number: SPH's error barely moves with C below 0.9 (study sweep-cfl),
 #: Yee's limit is 1/sqrt(2); the check block measures the difference at C 0.1
@@ -67,8 +65,7 @@ def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
         levels = q["levels"][cls.family]
         for tr in treatments:
             for dx in levels:
-                finest = dx == min(levels) and not quick and cls.family != "grid"
-                for lay, d, s in _layouts(m, FINEST_SEEDS if finest else q["seeds"], q["deltas"]):
+                for lay, d, s in _layouts(m, q["seeds"], q["deltas"]):
                     keep = dx == q["figure_dx"] and lay != "perturbed"
                     out.append(CaseSpec("cylinder", m, {"dx": dx, "layout": lay, "delta": d,
                                                         "seed": s, option: tr,
