@@ -41,6 +41,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from problems.geometry import HalfPlane
+
 from . import csph_ops
 from . import ops as sph_ops
 from ..base import Discretisation
@@ -130,8 +132,28 @@ class CSPH(SPH):
                 self.interior[:self.n_fluid] = self.full_support(
                     self.x[:self.n_fluid], self.y[:self.n_fluid], radius,
                     (xs.min(), xs.max(), ys.min(), ys.max()))
+                if self.walls.kind == "mirror":
+                    self._standard_beside_curved_mirrors(radius)
             if self.opts.correction in ("gradient", "divergence"):  # adjoint: stable anywhere
                 self.interior[:] = True
+
+    def _standard_beside_curved_mirrors(self, radius: float) -> None:
+        """The standard adjoint pair within a support radius of a curved mirror wall.
+
+        Across a straight wall the ghosts are the fluid's exact mirror image and the corrected
+        operators see the symmetric problem's particles. Across a curve each particle is
+        mirrored across its own tangent, so the ghost cloud is a distorted image; the
+        corrected (non-adjoint) operators coupled to it let an instability grow at the first
+        fluid rows (measured on the cylinder at D/40, results/cylinder: E/E0 1.8e3 by c0 t = 10
+        on the cut lattice, two of three 10 % seeds diverging), which the consistent form's
+        diffusion no longer damps at that h. There the standard pair, which conserves energy
+        with the ghosts, is used, as along truncated edges."""
+        nf = self.n_fluid
+        for ob in self.problem.geometry.obstacles:
+            if isinstance(ob.shape, HalfPlane):
+                continue
+            near = ob.shape.signed_distance(self.x[:nf], self.y[:nf]) < radius
+            self.interior[:nf][near] = False
 
     @staticmethod
     def full_support(x: np.ndarray, y: np.ndarray, radius: float,

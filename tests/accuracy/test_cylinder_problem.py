@@ -4,6 +4,7 @@ region [E43] against a brute-force bound, the probes' clean window, and the meth
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
@@ -131,3 +132,24 @@ def test_methods_keep_the_problem_symmetric(method, opts, rel):
     order, morder = np.argsort(key), np.argsort(mirror)
     assert np.array_equal(key[order], mirror[morder])
     assert np.max(np.abs(p[order] - p[morder])) <= rel * np.max(np.abs(p))
+
+
+@dataclass(frozen=True)
+class _SmallCylinder(CylinderPulse):
+    """The workshop geometry in a 7 m box with the pulse 2.2 m off: cheap, its edge signals
+    unscored (no domain check), for stability only."""
+
+    def __post_init__(self) -> None:
+        pass
+
+
+@pytest.mark.parametrize("layout, delta", [("regular", 0.0), ("perturbed", 0.1)])
+def test_csph_beside_a_curved_mirror_wall_is_stable_at_d40(layout, delta):
+    """csph's corrected operators coupled to the ghosts of a curved mirror wall grew unstable
+    at D/40 (E/E0 ~ 1e3 by c0 t = 8); with the standard pair within a support of the curve
+    the energy only decays (the consistent form's diffusion) to c0 t = 10."""
+    pb = _SmallCylinder(half_width=3.5, source_x=2.2)
+    m = get_method("csph")(pb, resolve_discretisation(pb, dx=0.025, cfl=0.3, sph_wall="mirror",
+                                                      layout=layout, delta=delta))
+    m.advance_to(10.0 / pb.c0)
+    assert m.info["energy_rel"] < 1.0
