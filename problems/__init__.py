@@ -5,12 +5,14 @@ from __future__ import annotations
 from .base import Boundary, Defaults, Domain, ExactFields, Medium, Problem
 from .cylinder import CylinderPulse
 from .gaussian import GaussianPulse
+from .interface import InterfacePulse
 from .plane_wave import PlaneWave
 from .registry import Registry
 from .wall import WallPulse
 
 PROBLEMS = Registry("problem", "sph_acoustics_bench.problems",
-                    (PlaneWave, GaussianPulse, WallPulse, CylinderPulse), required=("name",), base=Problem)
+                    (PlaneWave, GaussianPulse, WallPulse, CylinderPulse, InterfacePulse),
+                    required=("name",), base=Problem)
 
 
 def get_problem(name: str, **params) -> Problem:
@@ -19,4 +21,5 @@ def get_problem(name: str, **params) -> Problem:
 
 
 __all__ = ["PROBLEMS", "get_problem", "Problem", "Medium", "Domain", "Boundary", "Defaults",
-           "ExactFields", "PlaneWave", "GaussianPulse", "WallPulse", "CylinderPulse"]
+           "ExactFields", "PlaneWave", "GaussianPulse", "WallPulse", "CylinderPulse",
+           "InterfacePulse"]

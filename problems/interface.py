@@ -1,0 +1,273 @@
+"""Plane Gaussian pulse meeting a planar interface between two fluids at normal incidence,
+exact as incident, reflected and transmitted copies [E45]-[E49] (docs/interface-problem.md)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from numbers import Real
+
+import numpy as np
+
+from .base import Boundary, Defaults, Domain, ExactFields, Medium, Problem
+from .geometry import Geometry, HalfPlane, MaterialRegion
+
+#: named contrasts: (rho1, c1, rho2, c2); medium 1 holds the pulse, medium 2 is beyond
+CONTRASTS = {
+    "moderate": (1.0, 340.0, 2.0, 510.0),  # the suite's default medium; rho x2, c x1.5
+    "air-water": (1.2, 343.0, 1000.0, 1480.0),  # Z2/Z1 = 3596: R = 0.99944
+}
+
+#: support half-width of the Gaussian in units of b (amplitude 2^-9 there), as in [E31]
+SUPPORT = 3.0
+
+
+@dataclass(frozen=True)
+class InterfacePulse(Problem):
+    """A plane Gaussian pulse in medium 1 meeting medium 2 at normal incidence [E45].
+
+    The interface is the line through the origin with unit normal ``n = (cos phi, sin phi)``
+    (``phi`` in degrees: 0 aligned with the lattice); medium 2 is ``x . n >= 0``, declared as a
+    ``MaterialRegion(HalfPlane(...))``, medium 1 is the background. The pulse
+    ``A exp(-ln2 s^2/b^2)`` starts centred at ``-d0 n`` (``d0 = 4 b``) travelling along ``n``;
+    the exact solution is the incident, reflected (``R``) and transmitted (``T``, width
+    ``b c2/c1``) copies [E45]-[E46]. Media from ``contrast`` ("moderate" or "air-water"),
+    any of ``rho1, c1, rho2, c2`` overriding it.
+
+    Outputs at ``d0/c1`` (pulse centred on the interface) and ``(d0 + 4 b)/c1`` (reflected and
+    transmitted pulses b and ``b c2/c1`` clear of it), rounded to 0.1 ms. Errors are taken where
+    no signal from the truncated edges can have arrived by ``t`` [E47]-[E49]; the domain is
+    sized so that the region keeps the pulses [E49].
+    """
+
+    A: float = 1.0
+    b: float = 0.5
+    phi: float = 0.0
+    contrast: str = "moderate"
+    rho1: float | None = None
+    c1: float | None = None
+    rho2: float | None = None
+    c2: float | None = None
+
+    name = "interface"
+    defaults = Defaults(dx=0.12, h_ratio=1.44, cfl=0.1)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.contrast, str) or self.contrast not in CONTRASTS:
+            raise ValueError(f"interface: unknown contrast {self.contrast!r}; valid choices: "
+                             f"{', '.join(CONTRASTS)}")
+        for f, v in zip(("rho1", "c1", "rho2", "c2"), CONTRASTS[self.contrast]):
+            if getattr(self, f) is None:
+                object.__setattr__(self, f, v)  # describe() then records the media used
+        for f in ("A", "b", "phi", "rho1", "c1", "rho2", "c2"):
+            v = getattr(self, f)
+            if isinstance(v, bool) or not isinstance(v, Real) or not math.isfinite(v):
+                raise ValueError(f"interface: {f} must be a finite number, got {v!r}")
+            object.__setattr__(self, f, float(v))
+        for f in ("b", "rho1", "c1", "rho2", "c2"):
+            if getattr(self, f) <= 0:
+                raise ValueError(f"interface: {f} must be positive, got {getattr(self, f)!r}")
+        if self.A == 0:
+            raise ValueError("interface: the amplitude A must be non-zero")
+        # the region must keep points at both output times (it does by construction [E49];
+        # this guards the construction against future edits)
+        for t in self.output_times:
+            if not np.any(self.error_region(*self._probe_points(), t)):
+                raise ValueError(f"interface: the error region is empty at t = {t:g} s")
+
+    # --- media and coefficients [E46] ---------------------------------------------------------
+    @property
+    def medium(self) -> Medium:
+        return Medium(self.c1, self.rho1)
+
+    @property
+    def medium2(self) -> Medium:
+        return Medium(self.c2, self.rho2)
+
+    @property
+    def Z1(self) -> float:
+        return self.rho1 * self.c1
+
+    @property
+    def Z2(self) -> float:
+        return self.rho2 * self.c2
+
+    @property
+    def R(self) -> float:
+        """[E46] pressure reflection coefficient ``(Z2 - Z1)/(Z2 + Z1)``."""
+        return (self.Z2 - self.Z1) / (self.Z2 + self.Z1)
+
+    @property
+    def T(self) -> float:
+        """[E46] pressure transmission coefficient ``2 Z2/(Z2 + Z1) = 1 + R``."""
+        return 2.0 * self.Z2 / (self.Z2 + self.Z1)
+
+    @property
+    def normal(self) -> tuple[float, float]:
+        """Unit normal n of the interface, from medium 1 into medium 2 (the pulse's direction)."""
+        p = math.radians(self.phi)
+        return math.cos(p), math.sin(p)
+
+    @property
+    def d0(self) -> float:
+        """Initial distance of the pulse's centre from the interface."""
+        return 4.0 * self.b
+
+    @property
+    def geometry(self) -> Geometry:
+        nx, ny = self.normal
+        # HalfPlane's normal points out of the region, back into medium 1: -n
+        return Geometry(regions=(MaterialRegion(HalfPlane(point=(0.0, 0.0), normal=(-nx, -ny)),
+                                                self.medium2),))
+
+    @property
+    def boundary(self) -> Boundary:
+        return Boundary(edges="truncated")
+
+    @property
+    def amplitude(self) -> float:
+        return self.A
+
+    # --- times and domain [E49] ---------------------------------------------------------------
+    @property
+    def output_times(self) -> tuple[float, float]:
+        t1 = round(self.d0 / self.c1, 4)
+        t2 = round((self.d0 + 4.0 * self.b) / self.c1, 4)
+        return (t1, t2)
+
+    @property
+    def t_end(self) -> float:
+        return self.output_times[-1]
+
+    def frame_box(self) -> tuple[float, float, float]:
+        """(B, F, H) of [E49]: the pulse-frame rectangle ``-B <= xi <= F``, ``|sigma| <= H``
+        (xi along n, sigma along the interface) whose bounding box is the domain."""
+        b, d0, c1, c2 = self.b, self.d0, self.c1, self.c2
+        t2 = self.output_times[-1]
+        r = c2 / c1
+        back = c1 * t2 - d0 + SUPPORT * b + b  # reflected support b short of it at t2
+        front = r * (c1 * t2 - d0 + SUPPORT * b) + b  # transmitted support b r short at t2
+        lateral = max(c1 * t2, c2 * t2 - max(r - 1.0, 0.0) * (d0 - SUPPORT * b))
+        return back, front, lateral + 4.0 * b  # keeps |sigma| < 4 b (at least) at t2
+
+    @property
+    def domain(self) -> Domain:
+        B, F, H = self.frame_box()
+        nx, ny = self.normal
+        xs = [xi * nx - s * ny for xi in (-B, F) for s in (-H, H)]
+        ys = [xi * ny + s * nx for xi in (-B, F) for s in (-H, H)]
+        lo = lambda v: math.floor(2.0 * v) / 2.0  # outward to half metres
+        hi = lambda v: math.ceil(2.0 * v) / 2.0
+        return Domain(lo(min(xs)), hi(max(xs)), lo(min(ys)), hi(max(ys)))
+
+    # --- exact solution [E45] -----------------------------------------------------------------
+    def _g(self, s: np.ndarray) -> np.ndarray:
+        return self.A * np.exp(-math.log(2.0) * (s / self.b) ** 2)
+
+    def xi(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Signed distance from the interface, ``x . n`` (negative in medium 1)."""
+        nx, ny = self.normal
+        return x * nx + y * ny
+
+    def in_medium2(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Points of medium 2, as the declared geometry has it (the interface line included)."""
+        return self.geometry.regions[0].shape.contains(x, y)
+
+    def copies(self, x: np.ndarray, y: np.ndarray, t: float) -> dict[str, np.ndarray]:
+        """The three copies' pressures [E45] at every point (each formula everywhere)."""
+        xi = self.xi(*np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float)))
+        c1, d0 = self.c1, self.d0
+        return {"incident": self._g(xi + d0 - c1 * t),
+                "reflected": self.R * self._g(-xi + d0 - c1 * t),
+                "transmitted": self.T * self._g((c1 / self.c2) * xi + d0 - c1 * t)}
+
+    def exact(self, x: np.ndarray, y: np.ndarray, t: float) -> ExactFields:
+        """[E45]: incident + reflected in medium 1, transmitted in medium 2; velocity
+        ``+-p/Z`` along n per copy, ``rho' = p'/c^2`` of the local medium."""
+        x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+        k = self.copies(x, y, float(t))
+        two = self.in_medium2(x, y)
+        p = np.where(two, k["transmitted"], k["incident"] + k["reflected"])
+        un = np.where(two, k["transmitted"] / self.Z2,
+                      (k["incident"] - k["reflected"]) / self.Z1)
+        c = np.where(two, self.c2, self.c1)
+        nx, ny = self.normal
+        return ExactFields(p=p, u=un * nx, v=un * ny, rho=p / c**2)
+
+    # --- error region [E47]-[E49] -------------------------------------------------------------
+    def _act1(self, xi: np.ndarray) -> np.ndarray:
+        """[E47] in medium 1 (xi <= 0, the limit at 0 included): incident, else reflected."""
+        c1, d0, w = self.c1, self.d0, SUPPORT * self.b
+        inc = np.where(xi >= -d0 - w, np.maximum(0.0, xi + d0 - w) / c1, np.inf)
+        return np.minimum(inc, (d0 - xi - w) / c1)
+
+    def _act2(self, xi: np.ndarray) -> np.ndarray:
+        """[E47] in medium 2 (xi >= 0): the transmitted copy's leading edge."""
+        return (self.d0 - SUPPORT * self.b + (self.c1 / self.c2) * xi) / self.c1
+
+    def activation(self, xi: np.ndarray) -> np.ndarray:
+        """[E47] earliest t >= 0 at which a copy's support (|s| <= 3 b) covers a point at xi."""
+        xi = np.asarray(xi, dtype=float)
+        return np.where(xi < 0, self._act1(np.minimum(xi, 0.0)), self._act2(np.maximum(xi, 0.0)))
+
+    def edges(self) -> list[tuple[tuple[float, float], tuple[float, float]]]:
+        """The four edge segments of the domain, as point pairs."""
+        d = self.domain
+        c = [(d.xmin, d.ymin), (d.xmax, d.ymin), (d.xmax, d.ymax), (d.xmin, d.ymax)]
+        return [(c[i], c[(i + 1) % 4]) for i in range(4)]
+
+    def _edge_minima(self, pa, pb) -> tuple[float, float, float]:
+        """(a1, A1, a2) of [E48] for one edge: min of the activation over its medium-1 part,
+        min of activation + k |xi| there (k = 1/c1 - 1/c2), min over its medium-2 part
+        (inf for an empty part). Piecewise linear in xi: minima at ends or breakpoints."""
+        xa, xb = sorted((float(self.xi(*pa)), float(self.xi(*pb))))
+        k = 1.0 / self.c1 - 1.0 / self.c2
+        w = SUPPORT * self.b
+        breaks = np.array([-self.d0 - w, -self.d0 + w, 0.0])
+
+        def cand(lo, hi):
+            if lo > hi:
+                return np.array([])
+            return np.concatenate([[lo, hi], breaks[(breaks >= lo) & (breaks <= hi)]])
+
+        p1, p2 = cand(xa, min(xb, 0.0)), cand(max(xa, 0.0), xb)
+        # the medium-1 part is xi < 0; its infimum at xi -> 0- is the medium-1 formula at 0
+        a1 = float(np.min(self._act1(p1))) if xa < 0 else math.inf
+        A1 = float(np.min(self._act1(p1) + k * np.abs(p1))) if xa < 0 else math.inf
+        a2 = float(np.min(self._act2(p2))) if p2.size else math.inf
+        return a1, A1, a2
+
+    def arrival_bound(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """[E48] lower bound of the time at which any edge-generated signal reaches (x, y)."""
+        x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+        c1, c2 = self.c1, self.c2
+        delta = np.maximum(-self.xi(x, y), 0.0)  # distance into medium 1
+        two = self.in_medium2(x, y)
+        k = 1.0 / c1 - 1.0 / c2
+        out = np.full(x.shape, np.inf)
+        for pa, pb in self.edges():
+            (ax, ay), (bx, by) = pa, pb
+            lx, ly = bx - ax, by - ay
+            D = np.abs((x - ax) * ly - (y - ay) * lx) / math.hypot(lx, ly)  # to the edge line
+            a1, A1, a2 = self._edge_minima(pa, pb)
+            if c2 <= c1:  # medium 2 no faster: c1 bounds every speed
+                L = min(a1, a2) + D / c1
+            else:
+                L1 = np.minimum(a1 + np.minimum(D / c1, D / c2 + k * delta),
+                                a2 + D / c2 + k * delta)
+                L2 = np.minimum(A1, a2) + D / c2
+                L = np.where(two, L2, L1)
+            out = np.minimum(out, L)
+        return out
+
+    def error_region(self, x: np.ndarray, y: np.ndarray, t: float | None = None) -> np.ndarray:
+        """[E49]: the points no edge-generated signal can have reached by t (t = None: the last
+        output time)."""
+        t = self.output_times[-1] if t is None else float(t)
+        return self.arrival_bound(x, y) > t
+
+    def _probe_points(self) -> tuple[np.ndarray, np.ndarray]:
+        """A 0.1 m grid over the domain (for the non-emptiness check)."""
+        d = self.domain
+        xs = np.arange(d.xmin, d.xmax + 1e-9, 0.1)
+        ys = np.arange(d.ymin, d.ymax + 1e-9, 0.1)
+        return tuple(a.ravel() for a in np.meshgrid(xs, ys))
