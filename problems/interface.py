@@ -174,7 +174,12 @@ class InterfacePulse(Problem):
 
     def copies(self, x: np.ndarray, y: np.ndarray, t: float) -> dict[str, np.ndarray]:
         """The three copies' pressures [E45] at every point (each formula everywhere)."""
-        xi = self.xi(*np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float)))
+        x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
+        return self.copies_xi(self.xi(x, y), t)
+
+    def copies_xi(self, xi: np.ndarray, t: float) -> dict[str, np.ndarray]:
+        """[E45] as functions of the signed distance xi from the interface alone."""
+        xi = np.asarray(xi, dtype=float)
         c1, d0 = self.c1, self.d0
         return {"incident": self._g(xi + d0 - c1 * t),
                 "reflected": self.R * self._g(-xi + d0 - c1 * t),
