@@ -73,7 +73,7 @@ def resolve_discretisation(problem: Problem, dx: float | None = None, h: float |
     if dt is None:
         if cfl is None:
             cfl = d.cfl
-        dt = d.dt if cfl is None else cfl * dx / problem.medium.c0
+        dt = d.dt if cfl is None else cfl * dx / problem.max_sound_speed
     return Discretisation.make(dx=float(dx), h=float(h), dt=float(dt), **options)
 
 
@@ -207,11 +207,12 @@ class Method(ABC):
                              f"it supports: {', '.join(cls.layouts)}")
         cls.Options.from_mapping(dict(disc.options))
         limit = cls.cfl_limit(disc)
-        c = disc.cfl(problem.medium.c0)
+        c = disc.cfl(problem.max_sound_speed)  # the fastest medium sets the limit
         if limit is not None and c > limit * (1 + 1e-12):
             raise ValueError(f"method {cls.name!r} is unstable at Courant number C = {c:.4g}: "
                              f"its limit is C <= {limit:.6g} (dt <= "
-                             f"{limit * disc.dx / problem.medium.c0:.4g} s at dx = {disc.dx:g})")
+                             f"{limit * disc.dx / problem.max_sound_speed:.4g} s at dx = "
+                             f"{disc.dx:g})")
 
     @classmethod
     def symbol(cls, kx: np.ndarray, ky: np.ndarray, disc: Discretisation) -> np.ndarray:

@@ -90,6 +90,11 @@ class Problem(ABC):
         """Obstacles and material regions in the domain; none by default (all fluid, ``medium``)."""
         return Geometry()
 
+    @property
+    def max_sound_speed(self) -> float:
+        """The largest c0 of the background and of the material regions (Courant numbers)."""
+        return max([self.medium.c0] + [r.medium.c0 for r in self.geometry.regions])
+
     #: named points whose p' histories a run records, {name: (x, y)}; none by default
     probes: dict[str, tuple[float, float]] = {}
     #: (t0, t1): the time window of those histories; interval: their sampling interval (s)

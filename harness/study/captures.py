@@ -76,5 +76,47 @@ def capture_pressure_grid(problem, disc: Discretisation, fields: dict) -> dict[s
     return out
 
 
+def capture_interface(problem, disc: Discretisation, fields: dict) -> dict[str, np.ndarray]:
+    """At each output time over the error region, on the medium-1 (xi < 0) and medium-2
+    (xi >= 0) sides of a planar interface (``problem.xi``, ``problem.in_medium2``): the signed
+    extremum of p' and its p'^2-weighted mean position xi (computed and exact at the same
+    points), and the largest |p' - p'_exact| within two smoothing lengths of the interface;
+    and p' along xi near the line through the origin (|sigma| < dx), computed and exact."""
+    out: dict[str, np.ndarray] = {}
+    band = 2.0 * max(disc.h, disc.dx)
+    for i, t in enumerate(sorted(fields)):
+        s = fields[t].p
+        keep = problem.error_region(s.x, s.y, s.t)
+        x, y, p = s.x[keep], s.y[keep], s.values[keep]
+        e = problem.exact(x, y, s.t).p
+        xi = problem.xi(x, y)
+        two = problem.in_medium2(x, y)
+        rows = []
+        for side in (~two, two):
+            for f in (p, e):
+                if side.any():
+                    k = np.argmax(np.abs(f[side]))
+                    w = f[side] ** 2
+                    rows.append([f[side][k], float(np.sum(w * xi[side]) / np.sum(w))])
+                else:
+                    rows.append([np.nan, np.nan])
+        near = np.abs(xi) < band
+        spurious = float(np.max(np.abs(p[near] - e[near]))) if near.any() else np.nan
+        out[f"t_{i}"] = np.array([fields[t].t, fields[t].step])
+        # rows: medium 1 computed, medium 1 exact, medium 2 computed, medium 2 exact
+        out[f"peaks_{i}"] = np.array(rows)
+        out[f"interface_error_{i}"] = np.array([spurious])
+        nx, ny = problem.normal
+        sigma = -s.x * ny + s.y * nx
+        line = np.abs(sigma) < 0.5 * disc.dx + 1e-9
+        order = np.argsort(problem.xi(s.x[line], s.y[line]))
+        lx, ly = s.x[line][order], s.y[line][order]
+        out[f"line_xi_{i}"] = problem.xi(lx, ly)
+        out[f"line_p_{i}"] = s.values[line][order]
+        out[f"line_exact_{i}"] = problem.exact(lx, ly, s.t).p
+    return out
+
+
 CAPTURES: dict[str, Callable] = {"snapshot": capture_snapshot, "wall_error": capture_wall_error,
-                                 "pressure_grid": capture_pressure_grid}
+                                 "pressure_grid": capture_pressure_grid,
+                                 "interface": capture_interface}

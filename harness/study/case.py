@@ -28,7 +28,7 @@ class CaseResult:
 
 
 def base_row(problem: Problem, method_name: str, disc: Discretisation) -> dict:
-    c0 = problem.medium.c0
+    c0 = problem.max_sound_speed  # Courant numbers of the fastest medium
     d = disc.identity(get_method(method_name))  # options the method does not read left out
     return {"problem": problem.name, "method": method_name, "layout": d.pop("layout"),
             "delta": d.pop("delta"), "seed": d.pop("seed"), "dx": disc.dx, "h": disc.h,

@@ -181,7 +181,16 @@ def conformal_fractions(geometry: Geometry, xc: np.ndarray, yc: np.ndarray,
     yf = np.concatenate([yc - h, [yc[-1] + h]])
     Au = faces(*np.meshgrid(xf, yc, indexing="ij"), along_y=True)
     Av = faces(*np.meshgrid(xc, yf, indexing="ij"), along_y=False)
-    X, Y = np.meshgrid(xc, yc, indexing="ij")
+    V = square_fractions(sd, *np.meshgrid(xc, yc, indexing="ij"), dx)
+    return _close_outer_and_dead(V, Au, Av)
+
+
+def square_fractions(sd: SignedDistance, X: np.ndarray, Y: np.ndarray, dx: float) -> np.ndarray:
+    """Fraction of each square of side dx centred at (X, Y) where ``sd > 0``: 0 or 1 unless
+    the boundary passes within half a diagonal of the centre, else the quadrature of
+    :func:`cell_fluid_fraction` with lines along the axis closer to the boundary's normal."""
+    h = 0.5 * dx
+    margin = 1e-9 * dx  # round-off of sd at the centre must not hide a grazing boundary
     s = sd(X, Y)
     V = np.where(s > 0, 1.0, 0.0)
     near = np.abs(s) < math.sqrt(2.0) * h + margin
@@ -198,7 +207,12 @@ def conformal_fractions(geometry: Geometry, xc: np.ndarray, yc: np.ndarray,
         vals[~horiz] = cell_fluid_fraction(lambda a, b: sd(b, a), cy[~horiz] - h,
                                            cx[~horiz] - h, dx)
         V[near] = vals
-    return _close_outer_and_dead(_snap(V), Au, Av)
+    return _snap(V)
+
+
+def open_grid(nx: int, ny: int) -> WallFractions:
+    """The fractions of a grid without obstacles: every cell whole, every inner face open."""
+    return _close_outer_and_dead(np.ones((nx, ny)), np.ones((nx + 1, ny)), np.ones((nx, ny + 1)))
 
 
 def _open_sum(Au: np.ndarray, Av: np.ndarray) -> np.ndarray:

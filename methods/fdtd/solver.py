@@ -9,7 +9,9 @@ import numpy as np
 from problems.base import Problem
 
 from . import ops as fdtd_ops
-from .cutcell import WallFractions, conformal_fractions, effective_volume, staircase_fractions
+from .cutcell import (WallFractions, conformal_fractions, effective_volume, open_grid,
+                      staircase_fractions)
+from .media import CellMedia, cell_media
 from ..base import Discretisation, Fields, Method, Samples, timed
 from ..options import MethodOptions, option
 
@@ -49,8 +51,9 @@ class FDTD(Method):
     half times every step; copied side rows copy p' and u of their partner row.
 
     Rigid obstacles of ``problem.geometry`` are realised by the weighted scheme [E33] with the
-    fractions of ``fdtd_wall`` (conformal cut cells or staircased cells, [E32]-[E34]); without
-    obstacles the plain Yee kernels run, untouched. Material regions are not supported.
+    fractions of ``fdtd_wall`` (conformal cut cells or staircased cells, [E32]-[E34]), material
+    regions by per-cell media in the same scheme [E50]; without either the plain Yee kernels
+    run, untouched.
     """
 
     name = "fdtd"
@@ -70,15 +73,6 @@ class FDTD(Method):
     def cfl_limit(cls, disc: Discretisation) -> float:
         """[E19]: ``c0 dt sqrt(2)/dx <= 1`` on square cells."""
         return 1.0 / math.sqrt(2.0)
-
-    @classmethod
-    def check(cls, problem: Problem, disc: Discretisation) -> None:
-        super().check(problem, disc)
-        if problem.geometry.regions:
-            raise ValueError(f"method {cls.name!r} does not support material regions "
-                             f"({len(problem.geometry.regions)} in problem "
-                             f"{problem.name!r}); it supports: rigid obstacles "
-                             f"(--fdtd-wall {' or '.join(WALLS)}) in a single medium")
 
     @classmethod
     def symbol(cls, kx, ky, disc: Discretisation) -> np.ndarray:
@@ -111,41 +105,57 @@ class FDTD(Method):
         self.info = {"n_points": int(self.p.size), "nx": int(xc.size), "ny": int(yc.size),
                      "n_solid_cells": 0, "n_cut_cells": 0}
         self.walls: WallFractions | None = None
-        if pb.geometry.obstacles:
-            self._setup_walls()
+        geo = pb.geometry
+        self.media: CellMedia | None = cell_media(geo, med, xc, yc, d.dx) if geo.regions else None
+        self.weighted = bool(geo.obstacles or geo.regions)
+        if self.weighted:
+            self._setup_weighted()
 
-    def _setup_walls(self) -> None:
-        """Fractions [E34] and the weighted scheme's coefficients [E33]; removed cells start
-        (and stay) at p = 0, closed faces at u = 0."""
+    def _setup_weighted(self) -> None:
+        """The weighted scheme [E33] for obstacles (fractions [E34]; removed cells start and
+        stay at p = 0, closed faces at u = 0) and per-cell media [E50]:
+        ``gu = dt/(rho_face dx)`` on open faces, ``cpv = K dt/(V_eff dx)`` on fluid cells."""
         pb, d = self.problem, self.disc
-        if self.opts.fdtd_wall == "staircase":
+        med = pb.medium
+        if not pb.geometry.obstacles:
+            w = open_grid(self.xc.size, self.yc.size)
+        elif self.opts.fdtd_wall == "staircase":
             w = staircase_fractions(pb.geometry, self.xc, self.yc)
         else:
             w = conformal_fractions(pb.geometry, self.xc, self.yc, d.dx)
-        self.walls = w
+        if pb.geometry.obstacles:
+            self.walls = w
         ev = effective_volume(w)
         self.Veff = np.ascontiguousarray(ev.V_eff)
         self.Au, self.Av = np.ascontiguousarray(w.Au), np.ascontiguousarray(w.Av)
-        self.gu = np.where(w.Au > 0, self.cu, 0.0)
-        self.gv = np.where(w.Av > 0, self.cu, 0.0)
+        m = self.media
+        if m is None:
+            self.gu = np.where(w.Au > 0, self.cu, 0.0)
+            self.gv = np.where(w.Av > 0, self.cu, 0.0)
+            cp = self.cp
+        else:
+            self.gu = np.where(w.Au > 0, d.dt / (m.rho_u * d.dx), 0.0)
+            self.gv = np.where(w.Av > 0, d.dt / (m.rho_v * d.dx), 0.0)
+            cp = m.K * d.dt / d.dx
         # cp / V_eff: cp itself where V_eff = 1, so the regular cells' update is Yee's
-        self.cpv = np.where(w.fluid, self.cp / np.where(w.fluid, self.Veff, 1.0), 0.0)
+        self.cpv = np.where(w.fluid, cp / np.where(w.fluid, self.Veff, 1.0), 0.0)
         self.p[~w.fluid] = 0.0
         self.u[w.Au == 0] = 0.0
         self.v[w.Av == 0] = 0.0
         self._energy0 = self.energy()
-        self.info.update({"fdtd_wall": self.opts.fdtd_wall, "n_solid_cells": w.n_solid,
-                          "n_cut_cells": w.n_cut, "n_bounded_cells": ev.n_bounded,
-                          "n_donor_cells": ev.n_donors, "volume_excess": ev.excess})
+        if self.walls is not None:
+            self.info.update({"fdtd_wall": self.opts.fdtd_wall, "n_solid_cells": w.n_solid,
+                              "n_cut_cells": w.n_cut, "n_bounded_cells": ev.n_bounded,
+                              "n_donor_cells": ev.n_donors, "volume_excess": ev.excess})
 
     def _velocity(self, u: np.ndarray, v: np.ndarray) -> None:
-        if self.walls is None:
+        if not self.weighted:
             fdtd_ops.update_velocity(self.p, u, v, self.cu)
         else:
             fdtd_ops.update_velocity_walls(self.p, u, v, self.gu, self.gv)
 
     def _pressure(self) -> None:
-        if self.walls is None:
+        if not self.weighted:
             fdtd_ops.update_pressure(self.p, self.u, self.v, self.cp)
         else:
             fdtd_ops.update_pressure_walls(self.p, self.u, self.v, self.Au, self.Av, self.cpv)
@@ -167,7 +177,7 @@ class FDTD(Method):
         if self.driven_cells.size > 0:
             for _ in range(n):
                 self._driven_step()
-        elif self.walls is None:
+        elif not self.weighted:
             fdtd_ops.yee_steps(self.p, self.u, self.v, self.cu, self.cp, n, self.copy_src,
                                self.copy_dst)
             self.step += n
@@ -180,7 +190,7 @@ class FDTD(Method):
         return float(np.max(np.abs(self.p))) if self.p.size else 0.0
 
     def _after_advance(self) -> None:
-        if self.walls is not None:  # what the walls do to the energy (exact: 1 to round-off)
+        if self.weighted:  # what the walls do to the energy (exact: 1 to round-off)
             self.info["energy_rel"] = self.energy() / self._energy0
 
     def fields(self) -> Fields:
@@ -192,7 +202,8 @@ class FDTD(Method):
         return Fields(step=self.step, t=tn, p=P,
                       u=Samples(self.U[0].ravel(), self.U[1].ravel(), th, self.u.ravel().copy()),
                       v=Samples(self.V[0].ravel(), self.V[1].ravel(), th, self.v.ravel().copy()),
-                      rho=Samples(P.x, P.y, tn, P.values / c0**2))
+                      rho=Samples(P.x, P.y, tn, P.values / (c0**2 if self.media is None
+                                                            else self.media.c2.ravel())))
 
     def probe(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """p' at the points by bilinear interpolation of the cell-centred pressure [E42] (exact
@@ -222,15 +233,18 @@ class FDTD(Method):
     def energy(self) -> float:
         """Discrete energy the Yee scheme conserves exactly (with rigid walls, no driving):
         ``E^n = |p^n|^2/(2 rho0 c0^2) + rho0/2 u^{n-1/2} . u^{n+1/2}`` times the cell area.
-        With obstacles, the weighted energy of [E33]:
-        ``dx^2 [sum V_eff p^2/(2 rho0 c0^2) + rho0/2 sum A_f u^{n-1/2} u^{n+1/2}]``."""
+        With obstacles or media, the weighted energy of [E33], [E50]:
+        ``dx^2 [sum V_eff p^2/(2 K) + 1/2 sum rho_f A_f u^{n-1/2} u^{n+1/2}]``."""
         med = self.problem.medium
         u1, v1 = self.u.copy(), self.v.copy()
         self._velocity(u1, v1)
-        if self.walls is None:
+        if not self.weighted:
             kin = 0.5 * med.rho0 * (np.sum(self.u * u1) + np.sum(self.v * v1))
             pot = np.sum(self.p**2) / (2 * med.rho0 * med.c0**2)
         else:
-            kin = 0.5 * med.rho0 * (np.sum(self.Au * self.u * u1) + np.sum(self.Av * self.v * v1))
-            pot = np.sum(self.Veff * self.p**2) / (2 * med.rho0 * med.c0**2)
+            m = self.media
+            ru, rv = (med.rho0, med.rho0) if m is None else (m.rho_u, m.rho_v)
+            K = med.rho0 * med.c0**2 if m is None else m.K
+            kin = 0.5 * (np.sum(ru * self.Au * self.u * u1) + np.sum(rv * self.Av * self.v * v1))
+            pot = np.sum(self.Veff * self.p**2 / (2 * K))
         return float((kin + pot) * self.disc.dx**2)

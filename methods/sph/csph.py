@@ -73,6 +73,9 @@ class CSPHOptions(SPHOptions):
                              f"form; the {self.correction!r} form runs without it")
         if nu is not None and not (0 <= nu < 10):
             raise ValueError(f"csph diffusion delta must lie in [0, 10), got {nu!r}")
+        if self.momentum != "standard":
+            raise ValueError(f"csph has its own corrected momentum equation; --momentum "
+                             f"{self.momentum!r} belongs to sph (valid for csph: standard)")
 
     @property
     def diffusion_delta(self) -> float:
@@ -102,6 +105,17 @@ class CSPH(SPH):
         (consistent) form, ``cspm`` for the published study's method, ``csph-<form>`` else."""
         form = options.get("correction") or "consistent"
         return {"consistent": cls.name, "cspm": "cspm"}.get(form, f"{cls.name}-{form}")
+
+    @classmethod
+    def check(cls, problem, disc: Discretisation) -> None:
+        """Also refuse material regions: the density diffusion [E16] acts on rho', which jumps
+        where the sound speed does (p' is continuous), and would smear the interface."""
+        super().check(problem, disc)
+        if problem.geometry.regions:
+            raise ValueError(f"method {cls.name!r} does not support material regions yet "
+                             f"(problem {problem.name!r} has {len(problem.geometry.regions)}): "
+                             "its density diffusion acts on rho', which jumps at an interface; "
+                             "methods that do: sph, fdtd")
 
     @classmethod
     def diffusion_delta(cls, disc: Discretisation) -> float:

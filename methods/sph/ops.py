@@ -97,3 +97,41 @@ def max_abs(a) -> float:
         if not t <= m:  # NaN propagates
             m = t
     return m
+
+
+@njit(cache=True, parallel=True)
+def particle_terms_media(rho, mass, rho0, c2, number_density, form_rho, vol, pterm, dens):
+    """Per-particle factors with a medium per particle [E51]: ``V_j = m_j/rho_j``; the
+    momentum term ``p'_j/rho_j^2`` ([E8]) or ``V_j^2 p'_j`` (number-density form); and the
+    factor ``dens_i`` the continuity sum is multiplied by: ``rho_i`` or ``rho0_i`` ([E6],
+    [E7]), ``rho_i V_i = m_i`` or ``rho0_i V_i`` (number-density form)."""
+    for j in prange(rho.size):
+        r = rho0[j] + rho[j]
+        vol[j] = mass[j] / r
+        p = c2[j] * rho[j]
+        if number_density:
+            pterm[j] = vol[j] * vol[j] * p
+            dens[j] = mass[j] if form_rho else rho0[j] * vol[j]
+        else:
+            pterm[j] = p / (r * r)
+            dens[j] = r if form_rho else rho0[j]
+
+
+@njit(cache=True, parallel=True)
+def scale_rows(ax, ay, s, active):
+    """``a_i *= s_i`` for the particles listed in ``active``."""
+    for a in prange(active.size):
+        i = active[a]
+        ax[i] *= s[i]
+        ay[i] *= s[i]
+
+
+@njit(cache=True)
+def max_abs_product(a, b) -> float:
+    """max |a_i b_i| (NaN propagates)."""
+    m = 0.0
+    for i in range(a.size):
+        t = abs(a[i] * b[i])
+        if not t <= m:
+            m = t
+    return m

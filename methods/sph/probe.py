@@ -36,15 +36,20 @@ class KernelProbe:
                 and np.array_equal(yp, self.yp))
 
     def __call__(self, x: np.ndarray, y: np.ndarray, mass: np.ndarray, rho: np.ndarray,
-                 rho0: float, scale: float = 1.0) -> np.ndarray:
-        """``scale`` times the interpolated rho' at the probe points; volumes
-        ``m_j/(rho0 + rho'_j)`` (per-particle arrays, indexed at the nearby particles only)."""
+                 rho0, scale=1.0) -> np.ndarray:
+        """The interpolated ``scale * rho'`` (p' for ``scale = c0^2``) at the probe points;
+        volumes ``m_j/(rho0 + rho'_j)``; ``rho0`` and ``scale`` numbers or per-particle arrays
+        (indexed at the nearby particles only)."""
         out = np.empty(self.xp.size)
         for k, idx in enumerate(self.near):
             dx, dy = x[idx] - self.xp[k], y[idx] - self.yp[k]
-            w = mass[idx] / (rho0 + rho[idx]) * self.kernel.w(np.hypot(dx, dy), self.h)
+            r0 = rho0[idx] if np.ndim(rho0) else rho0
+            w = mass[idx] / (r0 + rho[idx]) * self.kernel.w(np.hypot(dx, dy), self.h)
             P = np.stack([np.ones_like(dx), dx / self.h, dy / self.h])  # scaled: M is O(1)
             M = (P * w) @ P.T
             c = np.linalg.solve(M, np.array([1.0, 0.0, 0.0]))
-            out[k] = scale * np.sum(w * (c @ P) * rho[idx])
+            if np.ndim(scale):
+                out[k] = np.sum(w * (c @ P) * scale[idx] * rho[idx])
+            else:
+                out[k] = scale * np.sum(w * (c @ P) * rho[idx])
         return out

@@ -20,6 +20,7 @@ from .kernels import KERNELS, get_kernel
 from ..layouts import perturb, regular_lattice
 from . import wall_ops
 from .neighbours import NeighbourList, cell_order
+from .media import FORMS as MEDIA_FORMS, ParticleMedia
 from .probe import KernelProbe
 from .wall_layouts import Cloud, cut_lattice, fitted, perturb_in_fluid, wall_layers
 from .walls import WALLS, Walls, lattice_kernel_sum, mirror_sources, shape_rows
@@ -35,6 +36,9 @@ class SPHOptions(MethodOptions):
     continuity: str = option("rho", "SPH continuity form: rho or rho0", choices=CONTINUITY_FORMS)
     sph_wall: str = option("dummy", "SPH/CSPH rigid walls: dummy (fixed wall particles, Adami et "
                            "al. 2012) or mirror (ghost particles)", choices=WALLS)
+    momentum: str = option("standard", "SPH momentum-continuity pair: standard [E8]/[E6] or "
+                           "number-density (Hu & Adams 2006, keeps a density jump sharp) [E51]",
+                           choices=MEDIA_FORMS)
 
 
 class ParticleBoundary:
@@ -104,6 +108,8 @@ class SPH(Method):
     Options = SPHOptions
     #: the option that selects how rigid walls are realised, and its choices (studies read it)
     wall_option = ("sph_wall", WALLS)
+    #: the option that selects the momentum-continuity pair across media, and its choices
+    media_option = ("momentum", MEDIA_FORMS)
     style = {"color": "C0", "marker": "o"}
     #: skin of the neighbour list in units of dx [E11]
     skin_factor = 0.05
@@ -122,15 +128,15 @@ class SPH(Method):
 
     @classmethod
     def check(cls, problem: Problem, disc: Discretisation) -> None:
-        """Also refuse what the walls cannot realise: material regions, obstacle shapes other
-        than half-planes and discs, and the fitted layout without obstacles."""
+        """Also refuse what the walls cannot realise: material regions beside obstacles,
+        obstacle shapes other than half-planes and discs, and the fitted layout without
+        obstacles."""
         super().check(problem, disc)
         geo = problem.geometry
-        if geo.regions:
-            raise ValueError(f"method {cls.name!r} does not support material regions "
-                             f"({len(geo.regions)} in problem {problem.name!r}); it supports: "
-                             f"rigid obstacles (--sph-wall {' or '.join(WALLS)}) in a single "
-                             "medium")
+        if geo.regions and geo.obstacles:
+            raise ValueError(f"method {cls.name!r} does not support material regions together "
+                             f"with rigid obstacles (problem {problem.name!r} has both); it "
+                             "supports either alone")
         shape_rows(geo)
         if disc.layout == "fitted" and not geo.obstacles:
             raise ValueError(f"the fitted layout follows walls; problem {problem.name!r} has "
@@ -175,8 +181,11 @@ class SPH(Method):
             vol, band = np.where(on, 0.5 * d.dx**2, d.dx**2), np.zeros(x.size, bool)
         self.bnd = ParticleBoundary(pb, x, y, d.dx)
         if d.layout == "perturbed":
+            x0, y0 = x, y
             x, y = (perturb_in_fluid(x, y, self.bnd.movable, d.delta, d.dx, d.seed, geo, on)
                     if geo.obstacles else perturb(x, y, self.bnd.movable, d.delta, d.dx, d.seed))
+            if geo.regions:  # no particle is perturbed into another medium
+                x, y = ParticleMedia.keep_sides(geo, med, x0, y0, x, y)
         # cell order gives memory locality in the pair loops
         order = cell_order(x, y, self.kernel.support * d.h)
         x, y = np.ascontiguousarray(x[order]), np.ascontiguousarray(y[order])
@@ -206,7 +215,14 @@ class SPH(Method):
             self.nl = NeighbourList(x, y, self.kernel.support * d.h, self.skin_factor * d.dx)
         if band.any():  # the fitted layout's blend band: volumes from the number density
             self._blend_volumes(vol, np.flatnonzero(band).astype(np.int64))
-        self.mass = med.rho0 * vol if geo.obstacles else np.full(n, med.rho0 * d.dx**2)
+        self.media = None
+        if geo.regions or self.opts.momentum != "standard":
+            self.media = ParticleMedia(*ParticleMedia.classify(geo, med, x, y),
+                                       self.opts.momentum, self.opts.continuity == "rho")
+            self.mass = self.media.rho0 * vol
+            self._inv_mass = 1.0 / self.mass
+        else:
+            self.mass = med.rho0 * vol if geo.obstacles else np.full(n, med.rho0 * d.dx**2)
         self._on_rebuild()
         self._walls_density()
         self._walls_velocity()
@@ -219,6 +235,7 @@ class SPH(Method):
                      "n_copied": int(self._dst.size)}
         if self.walls is not None:
             self.info["n_wall"] = self.walls.size
+        if self.walls is not None or self.media is not None:
             self._energy0 = self.energy()
 
     def _wall_particles(self, x: np.ndarray, y: np.ndarray, vol: np.ndarray) -> Walls:
@@ -275,17 +292,32 @@ class SPH(Method):
     def _continuity(self) -> None:
         """drho = D(u, x) [E6]/[E7]; uses vol and F_ij from the last :meth:`_acceleration`
         (same rho', same positions)."""
-        med = self.problem.medium
-        sph_ops.continuity_rate(self.x, self.y, self.u, self.v, self.rho, self.vol,
-                                self.nl.offsets, self.nl.nbrs, self.fpair, med.rho0,
-                                self.opts.continuity == "rho", self._active, self.drho)
+        med, m = self.problem.medium, self.media
+        if m is None:
+            sph_ops.continuity_rate(self.x, self.y, self.u, self.v, self.rho, self.vol,
+                                    self.nl.offsets, self.nl.nbrs, self.fpair, med.rho0,
+                                    self.opts.continuity == "rho", self._active, self.drho)
+        else:  # [E51]: out_i = dens_i * sum_j w_j u_ij . grad_i W_ij
+            sph_ops.continuity_rate(self.x, self.y, self.u, self.v, m.dens,
+                                    m.continuity_volume(self.vol), self.nl.offsets, self.nl.nbrs,
+                                    self.fpair, 0.0, True, self._active, self.drho)
 
     def _acceleration(self) -> None:
         """(ax, ay) = a(rho', x) [E8]; refreshes the per-particle terms for rho' and F_ij."""
-        d, med = self.disc, self.problem.medium
-        sph_ops.particle_terms(self.rho, self.mass, med.rho0, med.c0**2, self.vol, self.pterm)
-        sph_ops.acceleration(self.x, self.y, self.pterm, self.mass, self.nl.offsets, self.nl.nbrs,
-                             self.kernel.kid, d.h, self._active, self.fpair, self.ax, self.ay)
+        d, med, m = self.disc, self.problem.medium, self.media
+        if m is None:
+            sph_ops.particle_terms(self.rho, self.mass, med.rho0, med.c0**2, self.vol,
+                                   self.pterm)
+            sph_ops.acceleration(self.x, self.y, self.pterm, self.mass, self.nl.offsets,
+                                 self.nl.nbrs, self.kernel.kid, d.h, self._active, self.fpair,
+                                 self.ax, self.ay)
+            return
+        m.terms(self.rho, self.mass, self.vol, self.pterm)
+        sph_ops.acceleration(self.x, self.y, self.pterm, m.momentum_mass(self.mass),
+                             self.nl.offsets, self.nl.nbrs, self.kernel.kid, d.h, self._active,
+                             self.fpair, self.ax, self.ay)
+        if m.number_density:
+            sph_ops.scale_rows(self.ax, self.ay, self._inv_mass, self._active)
 
     # -- boundaries -----------------------------------------------------------------------
     def _impose_density(self, t: float) -> None:
@@ -334,11 +366,20 @@ class SPH(Method):
             self._step()
 
     def _max_pressure(self) -> float:
+        if self.media is not None:
+            return sph_ops.max_abs_product(self.rho, self.media.c2)
         return sph_ops.max_abs(self.rho) * self.problem.medium.c0**2
+
+    def _c2(self, n: int) -> np.ndarray | float:
+        """c0^2 of the first n particles (one number in a single medium)."""
+        return self.problem.medium.c0**2 if self.media is None else self.media.c2[:n]
+
+    def _rho0(self, n: int) -> np.ndarray | float:
+        return self.problem.medium.rho0 if self.media is None else self.media.rho0[:n]
 
     def _after_advance(self) -> None:
         self.info["neighbour_builds"] = self.nl.builds
-        if self.walls is not None:  # what the walls do to the fluid's energy
+        if self.walls is not None or self.media is not None:  # walls', interfaces' energy
             self.info["energy_rel"] = self.energy() / self._energy0
 
     def fields(self) -> Fields:
@@ -351,7 +392,7 @@ class SPH(Method):
         self._impose_velocity(tn, u, v)
         u, v = u[:nf], v[:nf]
         x, y = self.x[:nf].copy(), self.y[:nf].copy()
-        p = self.rho[:nf] * c0**2
+        p = self.rho[:nf] * (c0**2 if self.media is None else self.media.c2[:nf])
         return Fields(step=self.step, t=tn, p=Samples(x, y, tn, p), u=Samples(x, y, tn, u),
                       v=Samples(x, y, tn, v), rho=Samples(x, y, tn, self.rho[:nf].copy()))
 
@@ -364,16 +405,18 @@ class SPH(Method):
         if self._probe is None or not self._probe.matches(x, y):
             self._probe = KernelProbe(self.kernel, self.disc.h, self.x[:nf], self.y[:nf], x, y,
                                       self.skin_factor * self.disc.dx)
-        return self._probe(self.x, self.y, self.mass, self.rho, med.rho0, med.c0**2)
+        n = self.x.size
+        return self._probe(self.x, self.y, self.mass, self.rho, self._rho0(n), self._c2(n))
 
     def energy(self) -> float:
         """Acoustic energy of the fluid ``sum V_i (p'_i^2/(2 rho0 c0^2) + rho0 |u_i|^2/2)`` at
         t_n (synchronised velocities), what the adjoint pair [E6]/[E8] conserves up to O(dt^2)."""
-        med, nf = self.problem.medium, self.n_fluid
+        nf = self.n_fluid
         f = self.fields()
-        vol = self.mass[:nf] / (med.rho0 + self.rho[:nf])
-        return float(np.sum(vol * (f.p.values**2 / (2 * med.rho0 * med.c0**2)
-                                   + 0.5 * med.rho0 * (f.u.values**2 + f.v.values**2))))
+        rho0, c2 = self._rho0(nf), self._c2(nf)
+        vol = self.mass[:nf] / (rho0 + self.rho[:nf])
+        return float(np.sum(vol * (f.p.values**2 / (2 * rho0 * c2)
+                                   + 0.5 * rho0 * (f.u.values**2 + f.v.values**2))))
 
     def momentum(self) -> np.ndarray:
         """Total momentum of the fluid ``sum m_i u_i`` at the half step (what [E8] conserves

@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from harness.cli import main
-from methods import METHODS
 from problems import PROBLEMS, InterfacePulse, get_problem
 from problems.interface import CONTRASTS, SUPPORT
 
@@ -265,10 +264,10 @@ def test_bad_parameters_are_refused(kw, text):
         InterfacePulse(**kw)
 
 
-@pytest.mark.parametrize("method", list(METHODS))
-def test_methods_refuse_it_clearly(method, capsys, tmp_path):
-    """No method realises per-region media yet: `harness run` exits 2 naming the reason."""
-    assert main(["run", "--problem", "interface", "--methods", method,
+def test_a_method_without_media_refuses_it_clearly(capsys, tmp_path):
+    """csph does not realise per-region media: `harness run` exits 2 naming the reason, before
+    any work (sph and fdtd run it: tests/accuracy/test_media.py)."""
+    assert main(["run", "--problem", "interface", "--methods", "csph",
                  "--out", str(tmp_path / "o")]) == 2
     assert "does not support material regions" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()

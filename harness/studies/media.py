@@ -1,0 +1,278 @@
+"""media: a plane pulse crossing an interface between two fluids [E45]-[E51]: every method x
+momentum form x layout against dx for each contrast and interface angle, the measured
+reflection and transmission coefficients and arrival positions against the exact ones, the
+spurious interface pressure, orders and the accuracy-cost plane (docs/usage.md).
+
+A method joins by supporting material regions: the study asks each method's ``check``
+whether it runs the problem, and iterates the momentum forms of those that declare
+``media_option`` (the option and its choices).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from methods import get_method, resolve_discretisation
+from problems import get_problem
+
+from ..analysis.fits import loglog_slope
+from ..output import style
+from ..output.tables import fmt_e, layout_label, markdown, write_table
+from ..study.spec import CaseSpec, Study, StudyData
+from .common import dash, line_styles, seconds_to_reach, solver_seconds
+
+PROBLEMS = {("moderate", 0.0): (0.24, 0.12, 0.06, 0.03), ("moderate", 30.0): (0.24, 0.12, 0.06, 0.03),
+            ("air-water", 0.0): (0.24, 0.12, 0.06), ("air-water", 30.0): (0.24, 0.12, 0.06)}
+SEEDS = (0, 1, 2)
+DELTAS = (0.05, 0.10)
+#: as the cylinder study: each family at its own Courant number (of the faster medium)
+CFL = {"particle": 0.3, "grid": 0.5}
+PROFILE_DX = 0.06
+QUICK = dict(problems={("moderate", 0.0): (0.48, 0.32), ("air-water", 30.0): (0.48,)},
+             seeds=(0,), deltas=(0.10,))
+TARGETS = (1e-2, 3e-3)
+
+
+def _runs(method: str, problem) -> bool:
+    """Whether the method runs the problem (its check refuses what it cannot do)."""
+    cls = get_method(method)
+    try:
+        cls.check(problem, resolve_discretisation(problem, dx=0.24))
+    except ValueError:
+        return False
+    return True
+
+
+def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
+    q = QUICK if quick else dict(problems=PROBLEMS, seeds=SEEDS, deltas=DELTAS)
+    out = []
+    for (contrast, phi), levels in q["problems"].items():
+        params = {"contrast": contrast, "phi": phi}
+        pb = get_problem("interface", **params)
+        for m in methods:
+            if not _runs(m, pb):
+                continue  # e.g. csph, whose diffusion would smear the interface
+            cls = get_method(m)
+            option, forms = getattr(cls, "media_option", (None, (None,)))
+            lays = [("regular", 0.0, 0)]
+            if "perturbed" in cls.layouts:
+                lays += [("perturbed", d, s) for d in q["deltas"] for s in q["seeds"]]
+            for form in forms:
+                for dx in levels:
+                    for lay, d, s in lays:
+                        disc = {"dx": dx, "layout": lay, "delta": d, "seed": s,
+                                "cfl": CFL[cls.family]}
+                        if option:
+                            disc[option] = form
+                        out.append(CaseSpec("interface", m, disc, problem_params=params,
+                                            tags={"contrast": contrast, "phi": phi,
+                                                  "form": form or "yee"},
+                                            capture="interface"))
+    return out
+
+
+def _label(row) -> str:
+    lay = layout_label(row.delta) if row.method != "fdtd" else "grid"
+    return f"{row.method} {row.form}, {lay}" if row.method != "fdtd" else "fdtd, grid"
+
+
+def measured(data: StudyData) -> pd.DataFrame:
+    """Per case and output time: R and T measured as the signed peak of p' over A on the
+    medium-1 and medium-2 sides, the same from the exact field at the same points, the
+    arrival offsets (the p'^2-weighted mean position against the exact one, over c) and the
+    largest error within two smoothing lengths of the interface, from the stored captures."""
+    r = data.rows[data.rows.status == "done"].drop_duplicates(["case", "t"])
+    out = []
+    for x in r.itertuples():
+        if not data.store.npz_path(x.case).exists():
+            continue
+        a = data.store.arrays(x.case)
+        pb = get_problem("interface", contrast=x.contrast, phi=x.phi)
+        i = int(np.argmin([abs(a[f"t_{k}"][0] - x.t_actual) for k in range(len(pb.output_times))]))
+        pk = a[f"peaks_{i}"]
+        out.append(dict(case=x.case, t=x.t, R=pk[0, 0] / pb.A, R_sampled=pk[1, 0] / pb.A,
+                        T=pk[2, 0] / pb.A, T_sampled=pk[3, 0] / pb.A, R_exact=pb.R,
+                        T_exact=pb.T, R_arrival_s=(pk[0, 1] - pk[1, 1]) / pb.c1,
+                        T_arrival_s=(pk[2, 1] - pk[3, 1]) / pb.c2,
+                        interface_error=float(a[f"interface_error_{i}"][0]) / pb.A))
+    return pd.DataFrame(out)
+
+
+def summarise(data: StudyData) -> pd.DataFrame:
+    r = data.rows.copy()
+    r["wall_s"] = solver_seconds(r)
+    m = measured(data)
+    if len(m):
+        r = r.merge(m, on=["case", "t"], how="left")
+    for c in ("R", "T", "R_exact", "T_exact", "R_arrival_s", "T_arrival_s", "interface_error",
+              "energy_rel"):
+        if c not in r:
+            r[c] = np.nan
+    r["R_rel"] = r.R / r.R_exact - 1
+    r["T_rel"] = r["T"] / r.T_exact - 1
+    keys = ["contrast", "phi", "method", "form", "layout", "delta", "dx", "t"]
+    g = r.groupby(keys, sort=False)
+    out = g.agg(n_seeds=("seed", "size"), n_failed=("eps_pre", lambda s: int(s.isna().sum())),
+                eps_pre=("eps_pre", "mean"),
+                eps_pre_std=("eps_pre", lambda s: float(s.std(ddof=1)) if s.notna().sum() > 1
+                             else np.nan),
+                R=("R", "mean"), T=("T", "mean"), R_exact=("R_exact", "first"),
+                T_exact=("T_exact", "first"), R_rel=("R_rel", "mean"), T_rel=("T_rel", "mean"),
+                R_arrival_s=("R_arrival_s", "mean"), T_arrival_s=("T_arrival_s", "mean"),
+                interface_error=("interface_error", "mean"), energy_rel=("energy_rel", "mean"),
+                wall_s=("wall_s", "mean"), n_points=("n_points", "mean"),
+                error=("error", lambda s: next((e for e in s if isinstance(e, str) and e), ""))
+                ).reset_index()
+    out.insert(4, "label", [_label(x) for x in out.itertuples()])
+    return out
+
+
+def orders(s: pd.DataFrame) -> pd.DataFrame:
+    out = []
+    last = s[s.t == s.groupby(["contrast", "phi"]).t.transform("max")]
+    for (c, phi, label), g in last.groupby(["contrast", "phi", "label"], sort=False):
+        g = g.dropna(subset=["eps_pre"]).sort_values("dx")
+        out.append(dict(contrast=c, phi=phi, label=label, n_levels=len(g),
+                        order=loglog_slope(g.dx, g.eps_pre) if len(g) > 1 else math.nan,
+                        dx_min=g.dx.min() if len(g) else math.nan,
+                        dx_max=g.dx.max() if len(g) else math.nan))
+    return pd.DataFrame(out)
+
+
+def cost_to_reach(s: pd.DataFrame, targets=TARGETS) -> pd.DataFrame:
+    """Seconds to reach each target eps_pre at the last output time, and to get R and T both
+    within 1 % (the coarsest level from which every finer one is within 1 %)."""
+    last = s[s.t == s.groupby(["contrast", "phi"]).t.transform("max")]
+    out = []
+    for (c, phi, label), g in last.groupby(["contrast", "phi", "label"], sort=False):
+        row = dict(contrast=c, phi=phi, label=label, **seconds_to_reach(g, "eps_pre", targets))
+        g = g.sort_values("dx")
+        ok = (g.R_rel.abs() <= 0.01) & (g.T_rel.abs() <= 0.01)
+        # the coarsest dx from which every finer level keeps R and T within 1 %
+        good = np.cumprod(ok.to_numpy()).astype(bool)  # g runs fine to coarse
+        row["dx_RT_1pc"] = float(g.dx[good].max()) if good.any() else math.nan
+        row["wall_s_RT_1pc"] = float(g.wall_s[good].iloc[-1]) if good.any() else math.nan
+        out.append(row)
+    return pd.DataFrame(out)
+
+
+def report(data: StudyData) -> list[str]:
+    s = summarise(data)
+    files = []
+    lines = [[x.contrast, f"{x.phi:g}", x.label, f"{x.dx:g}", f"{x.t:g}",
+              fmt_e(x.eps_pre, 3) + (f" ± {fmt_e(x.eps_pre_std, 1)} (n={x.n_seeds - x.n_failed})"
+                                     if x.n_seeds > 1 else ""),
+              f"{x.R:.4f} ({100 * x.R_rel:+.2f} %)", f"{x.T:.4f} ({100 * x.T_rel:+.2f} %)",
+              fmt_e(x.R_arrival_s, 2), fmt_e(x.T_arrival_s, 2), fmt_e(x.interface_error, 2),
+              "" if pd.isna(x.energy_rel) else f"{x.energy_rel:.4f}", f"{x.wall_s:.3g}",
+              x.error[:60]] for x in s.itertuples()]
+    files += write_table(data.out, "media", s, markdown(
+        ["contrast", "phi", "method form, layout", "dx", "t (s)", "eps_pre", "R (vs exact)",
+         "T (vs exact)", "R arrival (s)", "T arrival (s)", "interface error", "E/E0", "wall s",
+         "failure"], lines)
+        + "\neps_pre [E24] over the error region [E49]; R, T: the signed peak of p' on the "
+        "medium-1 and medium-2 sides over the incident amplitude (in brackets: against the exact "
+        "R, T [E46]; meaningful at the second output time, when the pulses are apart); arrival: "
+        "the p'^2-weighted mean position minus the exact one at the same points, over the "
+        "side's sound speed; interface error: max |p' - p'_exact| within two smoothing lengths "
+        "(FDTD: two cells) of the interface, over A; mean over seeds.\n",
+        "media: two fluids, errors and the measured R and T")
+    o = orders(s)
+    files += write_table(data.out, "orders", o, markdown(
+        ["contrast", "phi", "method form, layout", "observed order", "levels", "dx range"],
+        [[x.contrast, f"{x.phi:g}", x.label, f"{x.order:.2f}", x.n_levels,
+          f"{x.dx_min:g}-{x.dx_max:g}"] for x in o.itertuples()])
+        + "\nLeast-squares slope of log eps_pre against log dx at the last output time.\n",
+        "media: observed orders")
+    c = cost_to_reach(s)
+    cols = [k for k in c.columns if k.startswith("wall_s_to_")]
+
+    def cell(x, k):
+        if pd.isna(x[k]):
+            return "not reached"
+        return ("<= " if x[f"bound_{k[10:]}"] else "") + f"{x[k]:.3g}"
+    files += write_table(data.out, "cost", c, markdown(
+        ["contrast", "phi", "method form, layout"] + [f"wall s to eps_pre {k[10:]}" for k in cols]
+        + ["R, T within 1 % from dx", "its wall s"],
+        [[x["contrast"], f"{x['phi']:g}", x["label"]] + [cell(x, k) for k in cols]
+         + ["never" if pd.isna(x["dx_RT_1pc"]) else f"{x['dx_RT_1pc']:g}",
+            "" if pd.isna(x["wall_s_RT_1pc"]) else f"{x['wall_s_RT_1pc']:.3g}"]
+         for x in c.to_dict("records")])
+        + "\nThe last output time; seconds interpolated log-log between bracketing levels (never "
+        "extrapolated); R, T within 1 %: the coarsest dx from which every finer level has both "
+        "within 1 % of the exact, and that level's seconds; cases run two at a time.\n",
+        "media: the accuracy-cost plane")
+    files += _figures(s, data.out)
+    files += _profiles(data)
+    return files
+
+
+def _figures(s: pd.DataFrame, out) -> list[str]:
+    plt = style.pyplot()
+    files = []
+    last = s[s.t == s.groupby(["contrast", "phi"]).t.transform("max")]
+    groups = list(last.groupby(["contrast", "phi"], sort=False))
+    for name, ycols, xcol, ylabel in (
+            ("media_eps_dx", ["eps_pre"], "dx", "eps_pre at the last output time"),
+            ("media_accuracy_cost", ["eps_pre"], "wall_s", "eps_pre at the last output time"),
+            ("media_RT_dx", ["R_rel", "T_rel"], "dx", "measured / exact - 1")):
+        fig, axes = plt.subplots(1, len(groups), figsize=(5.0 * len(groups), 4.2), squeeze=False)
+        for ax, ((contrast, phi), g) in zip(axes[0], groups):
+            for (label, m, d), h in g.groupby(["label", "method", "delta"], sort=False):
+                h = h.sort_values(xcol)
+                for col, mk in zip(ycols, ("o", "s")):
+                    y = h[col].abs() if col.endswith("_rel") else h[col]
+                    ax.loglog(h[xcol], y, dash(d), color=line_styles(m).get("color"), marker=mk,
+                              ms=3, label=f"{label}" + (f" ({col[0]})" if len(ycols) > 1 else ""))
+            ax.set_title(f"{contrast}, phi {phi:g}", fontsize=9)
+            ax.set_xlabel("dx (m)" if xcol == "dx" else "wall-clock seconds")
+            if name == "media_RT_dx":
+                ax.axhline(0.01, color="0.6", lw=0.7, ls="--")
+        axes[0, 0].set_ylabel(ylabel if name != "media_RT_dx" else "|measured / exact - 1| of R, T")
+        axes[0, 0].legend(fontsize=5, ncol=2)
+        files += [p.name for p in style.save(fig, out / name, ("png", "svg"))]
+    return files
+
+
+def _profiles(data: StudyData) -> list[str]:
+    """p' along the interface normal at both output times, moderate contrast, phi 0, regular
+    layouts at PROFILE_DX (the quick variant: its finest level): the spurious interface
+    pressure in view."""
+    r = data.rows[(data.rows.status == "done") & (data.rows.contrast == "moderate")
+                  & (data.rows.phi == 0.0) & (data.rows.layout == "regular")]
+    if not len(r):
+        return []
+    dx = PROFILE_DX if np.isclose(r.dx, PROFILE_DX).any() else r.dx.min()
+    r = r[np.isclose(r.dx, dx)].drop_duplicates("case")
+    plt = style.pyplot()
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
+    drawn = False
+    for x in r.itertuples():
+        if not data.store.npz_path(x.case).exists():
+            continue
+        a = data.store.arrays(x.case)
+        for i, ax in enumerate(axes):
+            if f"line_xi_{i}" not in a:
+                continue
+            if not drawn:
+                ax.plot(a[f"line_xi_{i}"], a[f"line_exact_{i}"], "k-", lw=1.5, alpha=0.6,
+                        label="exact")
+            ax.plot(a[f"line_xi_{i}"], a[f"line_p_{i}"], ".-", ms=2, lw=0.8,
+                    color=line_styles(x.method).get("color"),
+                    ls="--" if x.form == "number-density" else "-", label=_label(x))
+            ax.set_title(f"t = {a[f't_{i}'][0]:.4g} s", fontsize=9)
+        drawn = True
+    for ax in axes:
+        ax.axvline(0.0, color="0.5", lw=0.6)
+        ax.set_ylabel("p' (Pa)")
+    axes[-1].set_xlabel("distance from the interface along its normal (m)")
+    axes[0].legend(fontsize=7)
+    fig.suptitle(f"media: p' across the interface, moderate contrast, phi 0, dx {dx:g} m")
+    return [p.name for p in style.save(fig, data.out / "media_profiles", ("png", "svg"))]
+
+
+STUDY = Study("media", "a plane pulse crossing an interface between two fluids: methods x "
+              "momentum forms x layouts against dx, measured R and T, accuracy against cost",
+              cases, report)
