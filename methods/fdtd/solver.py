@@ -241,10 +241,12 @@ class FDTD(Method):
         if not self.weighted:
             kin = 0.5 * med.rho0 * (np.sum(self.u * u1) + np.sum(self.v * v1))
             pot = np.sum(self.p**2) / (2 * med.rho0 * med.c0**2)
+        elif self.media is None:
+            kin = 0.5 * med.rho0 * (np.sum(self.Au * self.u * u1) + np.sum(self.Av * self.v * v1))
+            pot = np.sum(self.Veff * self.p**2) / (2 * med.rho0 * med.c0**2)
         else:
             m = self.media
-            ru, rv = (med.rho0, med.rho0) if m is None else (m.rho_u, m.rho_v)
-            K = med.rho0 * med.c0**2 if m is None else m.K
-            kin = 0.5 * (np.sum(ru * self.Au * self.u * u1) + np.sum(rv * self.Av * self.v * v1))
-            pot = np.sum(self.Veff * self.p**2 / (2 * K))
+            kin = 0.5 * (np.sum(m.rho_u * self.Au * self.u * u1)
+                         + np.sum(m.rho_v * self.Av * self.v * v1))
+            pot = np.sum(self.Veff * self.p**2 / (2 * m.K))
         return float((kin + pot) * self.disc.dx**2)
