@@ -266,11 +266,16 @@ def test_obstacle_free_fields_are_bitwise_yee(wall):
     assert fw_m.energy() == pytest.approx(ref_m.energy(), rel=1e-15)
 
 
-def test_refuses_material_regions():
+def test_runs_material_regions_and_keeps_their_energy():
+    """A disc of water in the Gaussian's air: per-cell media [E50] in the weighted scheme, the
+    Courant number from the water's sound speed, the weighted energy kept to round-off."""
     g = LayeredGaussian()
-    with pytest.raises(ValueError,
-                       match="does not support material regions.*supports: rigid obstacles"):
-        get_method("fdtd")(g, resolve_discretisation(g, dx=0.24))
+    d = resolve_discretisation(g, dx=0.24)
+    assert d.cfl(1500.0) == pytest.approx(0.1)
+    m = get_method("fdtd")(g, d)
+    m.advance_to(200 * d.dt)
+    assert m.media is not None and m.walls is None
+    assert m.info["energy_rel"] == pytest.approx(1.0, abs=1e-12)
 
 
 def test_refuses_unknown_wall_option():
