@@ -60,6 +60,14 @@ def solver_seconds(rows: pd.DataFrame) -> pd.Series:
     return rows.reindex(columns=phases).fillna(0.0).sum(axis=1)
 
 
+def cost_cell(row: dict, key: str) -> str:
+    """A :func:`seconds_to_reach` entry as a table cell: ``not reached``, ``<= s`` where the
+    coarsest level already reaches the target (an upper bound), else the seconds."""
+    if pd.isna(row[key]):
+        return "not reached"
+    return ("<= " if row[f"bound_{key[10:]}"] else "") + f"{row[key]:.3g}"
+
+
 def seconds_to_reach(g: pd.DataFrame, metric: str, targets) -> dict:
     """Wall seconds one combination needs to reach each target of ``metric``, from its levels
     ``g`` (columns dx, metric, wall_s): log-log interpolation between the first level (coarse

@@ -20,7 +20,7 @@ from ..analysis.fits import loglog_slope
 from ..output import style
 from ..output.tables import fmt_e, layout_label, markdown, write_table
 from ..study.spec import CaseSpec, Study, StudyData
-from .common import dash, line_styles, seconds_to_reach, solver_seconds
+from .common import cost_cell, dash, line_styles, seconds_to_reach, solver_seconds
 
 LEVELS = {"particle": (0.1, 0.05, 0.025), "grid": (0.1, 0.05, 0.025, 0.0125, 0.00625)}
 FIGURE_DX = 0.05  # D/20: the workshop figure and the maps
@@ -185,13 +185,9 @@ def report(data: StudyData) -> list[str]:
     cols = [k for k in c.columns if k.startswith("wall_s_to_")]
     ranked = c.sort_values(cols[0], na_position="last")
 
-    def cell(x, k):
-        if pd.isna(x[k]):
-            return "not reached"
-        return ("<= " if x[f"bound_{k[10:]}"] else "") + f"{x[k]:.3g}"
     files += write_table(data.out, "cost", ranked, markdown(
         ["method treatment, layout"] + [f"wall s to probe RMS {k[10:]}" for k in cols],
-        [[x["label"]] + [cell(x, k) for k in cols] for x in ranked.to_dict("records")])
+        [[x["label"]] + [cost_cell(x, k) for k in cols] for x in ranked.to_dict("records")])
         + "\nWall seconds to c0 t = 10 interpolated log-log between the two levels that bracket "
         "the target probe error (never extrapolated; <=: the coarsest level already reaches it), "
         "cases run two at a time.\n", "cylinder: the accuracy-cost plane, seconds to reach a "

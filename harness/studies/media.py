@@ -21,7 +21,7 @@ from ..analysis.fits import loglog_slope
 from ..output import style
 from ..output.tables import fmt_e, layout_label, markdown, write_table
 from ..study.spec import CaseSpec, Study, StudyData
-from .common import dash, line_styles, seconds_to_reach, solver_seconds
+from .common import cost_cell, dash, line_styles, seconds_to_reach, solver_seconds
 
 PROBLEMS = {("moderate", 0.0): (0.24, 0.12, 0.06, 0.03), ("moderate", 30.0): (0.24, 0.12, 0.06, 0.03),
             ("air-water", 0.0): (0.24, 0.12, 0.06), ("air-water", 30.0): (0.24, 0.12, 0.06)}
@@ -189,14 +189,10 @@ def report(data: StudyData) -> list[str]:
     c = cost_to_reach(s)
     cols = [k for k in c.columns if k.startswith("wall_s_to_")]
 
-    def cell(x, k):
-        if pd.isna(x[k]):
-            return "not reached"
-        return ("<= " if x[f"bound_{k[10:]}"] else "") + f"{x[k]:.3g}"
     files += write_table(data.out, "cost", c, markdown(
         ["contrast", "phi", "method form, layout"] + [f"wall s to eps_pre {k[10:]}" for k in cols]
         + ["R, T within 1 % from dx", "its wall s"],
-        [[x["contrast"], f"{x['phi']:g}", x["label"]] + [cell(x, k) for k in cols]
+        [[x["contrast"], f"{x['phi']:g}", x["label"]] + [cost_cell(x, k) for k in cols]
          + ["never" if pd.isna(x["dx_RT_1pc"]) else f"{x['dx_RT_1pc']:g}",
             "" if pd.isna(x["wall_s_RT_1pc"]) else f"{x['wall_s_RT_1pc']:.3g}"]
          for x in c.to_dict("records")])

@@ -19,7 +19,7 @@ from ..analysis.fits import loglog_slope
 from ..output import style
 from ..output.tables import fmt_e, layout_label, markdown, write_table
 from ..study.spec import CaseSpec, Study, StudyData
-from .common import dash, line_styles, seconds_to_reach, solver_seconds
+from .common import cost_cell, dash, line_styles, seconds_to_reach, solver_seconds
 
 THETA, THETAS = 30.0, (0.0, 15.0, 45.0)
 LEVELS = {"particle": (0.24, 0.12, 0.06, 0.03), "grid": (0.24, 0.12, 0.06, 0.03, 0.015)}
@@ -145,13 +145,9 @@ def report(data: StudyData) -> list[str]:
     cols = [k for k in c.columns if k.startswith("wall_s_to_")]
     ranked = c.sort_values(cols[0], na_position="last")
 
-    def cell(x, k):
-        if pd.isna(x[k]):
-            return "not reached"
-        return ("<= " if x[f"bound_{k[10:]}"] else "") + f"{x[k]:.3g}"
     files += write_table(data.out, "cost", ranked, markdown(
         ["method treatment, layout"] + [f"wall s to eps_pre {k[10:]}" for k in cols],
-        [[x["label"]] + [cell(x, k) for k in cols] for x in ranked.to_dict("records")])
+        [[x["label"]] + [cost_cell(x, k) for k in cols] for x in ranked.to_dict("records")])
         + f"\ntheta {THETA:g}, t = {s.t.max():g} s: wall seconds interpolated log-log between "
         "the two levels that bracket the target (never extrapolated; <=: the coarsest level "
         "already reaches it), cases run two at a time.\n",
