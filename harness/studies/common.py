@@ -7,6 +7,7 @@ import pandas as pd
 
 from methods import get_method
 
+from ..output.tables import layout_label
 from ..study.spec import CaseSpec
 
 DELTAS = (0.0, 0.05, 0.10)
@@ -50,6 +51,25 @@ def convergence_cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
         levels = {"particle": (0.24, 0.12, 0.06, 0.04), "grid": (0.24, 0.12, 0.06, 0.03, 0.015)}
     return [gaussian_case(m, dx, delta, **opts) for m, opts in with_published_forms(methods)
             for delta in layouts_for(m) for dx in levels_for(m, levels)]
+
+
+def wall_layouts(method: str, seeds, deltas) -> list[tuple[str, float, int]]:
+    """(layout, delta, seed) a method runs beside walls: regular (the cut lattice or grid),
+    each perturbation with each seed if it has perturbed layouts, fitted if it has it."""
+    cls = get_method(method)
+    out = [("regular", 0.0, 0)]
+    if "perturbed" in cls.layouts:
+        out += [("perturbed", d, s) for d in deltas for s in seeds]
+    if "fitted" in cls.layouts:
+        out.append(("fitted", 0.0, 0))
+    return out
+
+
+def wall_label(row) -> str:
+    """``method treatment, layout`` of a wall-study row (cut / grid / fitted / 5% ...)."""
+    lay = {"regular": "cut" if row.method != "fdtd" else "grid", "fitted": "fitted"}.get(
+        row.layout, layout_label(row.delta))
+    return f"{row.method} {row.treatment}, {lay}"
 
 
 def solver_seconds(rows: pd.DataFrame) -> pd.Series:

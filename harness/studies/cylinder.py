@@ -18,9 +18,10 @@ from problems import get_problem
 
 from ..analysis.fits import loglog_slope
 from ..output import style
-from ..output.tables import fmt_e, layout_label, markdown, write_table
+from ..output.tables import fmt_e, markdown, write_table
 from ..study.spec import CaseSpec, Study, StudyData
-from .common import cost_cell, dash, line_styles, seconds_to_reach, solver_seconds
+from .common import (cost_cell, dash, line_styles, seconds_to_reach, solver_seconds,
+                     wall_label, wall_layouts)
 
 LEVELS = {"particle": (0.1, 0.05, 0.025), "grid": (0.1, 0.05, 0.025, 0.0125, 0.00625)}
 FIGURE_DX = 0.05  # D/20: the workshop figure and the maps
@@ -36,16 +37,6 @@ TARGETS = (1e-2, 3e-3)
 METRIC = "probe_rms"
 #: the exact histories' table: c0 t = 6, 6.5, ..., 10
 TABLE_TAUS = tuple(6.0 + 0.5 * k for k in range(9))
-
-
-def _layouts(method: str, seeds, deltas) -> list[tuple[str, float, int]]:
-    cls = get_method(method)
-    out = [("regular", 0.0, 0)]
-    if "perturbed" in cls.layouts:
-        out += [("perturbed", d, s) for d in deltas for s in seeds]
-    if "fitted" in cls.layouts:
-        out.append(("fitted", 0.0, 0))
-    return out
 
 
 def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
@@ -65,7 +56,7 @@ def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
         levels = q["levels"][cls.family]
         for tr in treatments:
             for dx in levels:
-                for lay, d, s in _layouts(m, q["seeds"], q["deltas"]):
+                for lay, d, s in wall_layouts(m, q["seeds"], q["deltas"]):
                     keep = dx == q["figure_dx"] and lay != "perturbed"
                     out.append(CaseSpec("cylinder", m, {"dx": dx, "layout": lay, "delta": d,
                                                         "seed": s, option: tr,
@@ -77,12 +68,6 @@ def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
                                                 option: tr, "cfl": CHECK_CFL},
                                 times=every[-1:], tags={"treatment": tr, "block": "cfl"}))
     return out
-
-
-def _label(row) -> str:
-    lay = {"regular": "cut" if row.method != "fdtd" else "grid", "fitted": "fitted"}.get(
-        row.layout, layout_label(row.delta))
-    return f"{row.method} {row.treatment}, {lay}"
 
 
 def summarise(rows: pd.DataFrame) -> pd.DataFrame:
@@ -104,7 +89,7 @@ def summarise(rows: pd.DataFrame) -> pd.DataFrame:
                 probe_rms_B=("probe_rms_B", "mean"), probe_rms_C=("probe_rms_C", "mean"),
                 eps_pre=("eps_pre", "mean"), energy_rel=("energy_rel", "mean"),
                 wall_s=("wall_s", "mean"), n_points=("n_points", "mean")).reset_index()
-    out.insert(4, "label", [_label(x) for x in out.itertuples()])
+    out.insert(4, "label", [wall_label(x) for x in out.itertuples()])
     return out
 
 
@@ -249,7 +234,7 @@ def _kept(data: StudyData, dx: float) -> list[tuple[str, dict]]:
     out = []
     for x in keep.itertuples():
         if data.store.npz_path(x.case).exists():
-            out.append((_label(x), data.store.arrays(x.case)))
+            out.append((wall_label(x), data.store.arrays(x.case)))
     return out
 
 

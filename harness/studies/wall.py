@@ -17,9 +17,10 @@ from methods import get_method
 
 from ..analysis.fits import loglog_slope
 from ..output import style
-from ..output.tables import fmt_e, layout_label, markdown, write_table
+from ..output.tables import fmt_e, markdown, write_table
 from ..study.spec import CaseSpec, Study, StudyData
-from .common import cost_cell, dash, line_styles, seconds_to_reach, solver_seconds
+from .common import (cost_cell, dash, line_styles, seconds_to_reach, solver_seconds,
+                     wall_label, wall_layouts)
 
 THETA, THETAS = 30.0, (0.0, 15.0, 45.0)
 LEVELS = {"particle": (0.24, 0.12, 0.06, 0.03), "grid": (0.24, 0.12, 0.06, 0.03, 0.015)}
@@ -31,16 +32,6 @@ DELTAS = (0.05, 0.10)
 QUICK = dict(levels={"particle": (0.48, 0.32), "grid": (0.48, 0.32, 0.24)}, middle=0.32,
              thetas=(0.0,), seeds=(0,), deltas=(0.10,))
 TARGETS = (1e-2, 3e-3)
-
-
-def _layouts(method: str, seeds, deltas, finest: bool) -> list[tuple[str, float, int]]:
-    cls = get_method(method)
-    out = [("regular", 0.0, 0)]
-    if "perturbed" in cls.layouts:
-        out += [("perturbed", d, s) for d in deltas for s in (FINEST_SEEDS if finest else seeds)]
-    if "fitted" in cls.layouts:
-        out.append(("fitted", 0.0, 0))
-    return out
 
 
 def _case(method, option, treatment, dx, layout, delta, seed, theta, block, capture=""):
@@ -64,20 +55,15 @@ def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
         levels = q["levels"][cls.family]
         for tr in treatments:
             for dx in levels:
-                finest = dx == min(levels) and not quick
-                for lay, d, s in _layouts(m, q["seeds"], q["deltas"], finest and cls.family != "grid"):
+                finest = dx == min(levels) and not quick and cls.family != "grid"
+                seeds = FINEST_SEEDS if finest else q["seeds"]
+                for lay, d, s in wall_layouts(m, seeds, q["deltas"]):
                     cap = "wall_error" if dx == min(levels) and lay == "regular" else ""
                     out.append(_case(m, option, tr, dx, lay, d, s, THETA, "dx", cap))
             for th in q["thetas"]:
-                for lay, d, s in _layouts(m, q["seeds"], q["deltas"], False):
+                for lay, d, s in wall_layouts(m, q["seeds"], q["deltas"]):
                     out.append(_case(m, option, tr, q["middle"], lay, d, s, th, "theta"))
     return out
-
-
-def _label(row) -> str:
-    lay = {"regular": "cut" if row.method != "fdtd" else "grid", "fitted": "fitted"}.get(
-        row.layout, layout_label(row.delta))
-    return f"{row.method} {row.treatment}, {lay}"
 
 
 def summarise(rows: pd.DataFrame) -> pd.DataFrame:
@@ -95,7 +81,7 @@ def summarise(rows: pd.DataFrame) -> pd.DataFrame:
                              else np.nan),
                 eps_pre_max=("eps_pre_max", "mean"), energy_rel=("energy_rel", "mean"),
                 wall_s=("wall_s", "mean"), n_points=("n_points", "mean")).reset_index()
-    out.insert(3, "label", [_label(x) for x in out.itertuples()])
+    out.insert(3, "label", [wall_label(x) for x in out.itertuples()])
     return out
 
 
