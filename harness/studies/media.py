@@ -25,13 +25,21 @@ from .common import cost_cell, dash, line_styles, seconds_to_reach, solver_secon
 
 PROBLEMS = {("moderate", 0.0): (0.24, 0.12, 0.06, 0.03), ("moderate", 30.0): (0.24, 0.12, 0.06, 0.03),
             ("air-water", 0.0): (0.24, 0.12, 0.06), ("air-water", 30.0): (0.24, 0.12, 0.06)}
+#: the grid's extra levels (cheap: its orders and the cost plane below the particles' reach)
+GRID_FINER = {"moderate": (0.015, 0.0075), "air-water": (0.03, 0.015)}
 SEEDS = (0, 1, 2)
 DELTAS = (0.05, 0.10)
-#: as the cylinder study: each family at its own Courant number (of the faster medium)
+#: as the cylinder study: each family at its own Courant number (of the faster medium) ...
 CFL = {"particle": 0.3, "grid": 0.5}
+#: ... except the particles at the air-water contrast, where the number-density form is
+#: unstable above C ~ 0.15-0.2 (the stability block measures it): the light particles beside
+#: the heavy ones are far stiffer than either medium [E52]
+STRESS_CFL = {("air-water", "particle"): 0.1}
+#: the stability block: particle methods x forms x Courant numbers, both contrasts, phi 0
+STABILITY = dict(dx=0.24, cfl=(0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.6))
 PROFILE_DX = 0.06
 QUICK = dict(problems={("moderate", 0.0): (0.48, 0.32), ("air-water", 30.0): (0.48,)},
-             seeds=(0,), deltas=(0.10,))
+             seeds=(0,), deltas=(0.10,), stability=dict(dx=0.48, cfl=(0.05, 0.3)), finer={})
 TARGETS = (1e-2, 3e-3)
 
 
@@ -46,31 +54,51 @@ def _runs(method: str, problem) -> bool:
 
 
 def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
-    q = QUICK if quick else dict(problems=PROBLEMS, seeds=SEEDS, deltas=DELTAS)
+    q = QUICK if quick else dict(problems=PROBLEMS, seeds=SEEDS, deltas=DELTAS,
+                                 stability=STABILITY, finer=GRID_FINER)
     out = []
     for (contrast, phi), levels in q["problems"].items():
         params = {"contrast": contrast, "phi": phi}
         pb = get_problem("interface", **params)
         for m in methods:
             if not _runs(m, pb):
-                continue  # e.g. csph, whose diffusion would smear the interface
+                continue  # a method without material regions
             cls = get_method(m)
-            option, forms = getattr(cls, "media_option", (None, (None,)))
+            cfl = STRESS_CFL.get((contrast, cls.family), CFL[cls.family])
             lays = [("regular", 0.0, 0)]
             if "perturbed" in cls.layouts:
                 lays += [("perturbed", d, s) for d in q["deltas"] for s in q["seeds"]]
-            for form in forms:
-                for dx in levels:
+            finer = q["finer"].get(contrast, ()) if cls.family == "grid" else ()
+            for disc, form in _forms(cls):
+                for dx in levels + finer:
                     for lay, d, s in lays:
-                        disc = {"dx": dx, "layout": lay, "delta": d, "seed": s,
-                                "cfl": CFL[cls.family]}
-                        if option:
-                            disc[option] = form
-                        out.append(CaseSpec("interface", m, disc, problem_params=params,
-                                            tags={"contrast": contrast, "phi": phi,
-                                                  "form": form or "yee"},
-                                            capture="interface"))
+                        out.append(_case(params, m, form, "dx", dict(
+                            disc, dx=dx, layout=lay, delta=d, seed=s, cfl=cfl)))
+    st = q["stability"]
+    for contrast in ("moderate", "air-water"):
+        params = {"contrast": contrast, "phi": 0.0}
+        pb = get_problem("interface", **params)
+        for m in methods:
+            cls = get_method(m)
+            if cls.family != "particle" or not _runs(m, pb):
+                continue
+            for disc, form in _forms(cls):
+                for cfl in st["cfl"]:
+                    out.append(_case(params, m, form, "stability", dict(
+                        disc, dx=st["dx"], layout="regular", delta=0.0, seed=0, cfl=cfl)))
     return out
+
+
+def _forms(cls) -> list[tuple[dict, str]]:
+    """The method's momentum forms across media (``media_option``) as discretisation options
+    and tags; one untagged form for a method without the option."""
+    option, forms = getattr(cls, "media_option", (None, (None,)))
+    return [({option: f} if option else {}, f or "yee") for f in forms]
+
+
+def _case(params: dict, method: str, form: str, block: str, disc: dict) -> CaseSpec:
+    return CaseSpec("interface", method, disc, problem_params=params,
+                    tags={**params, "form": form, "block": block}, capture="interface")
 
 
 def _label(row) -> str:
@@ -101,7 +129,7 @@ def measured(data: StudyData) -> pd.DataFrame:
 
 
 def summarise(data: StudyData) -> pd.DataFrame:
-    r = data.rows.copy()
+    r = data.rows[data.rows.block == "dx"].copy()
     r["wall_s"] = solver_seconds(r)
     m = measured(data)
     if len(m):
@@ -200,9 +228,32 @@ def report(data: StudyData) -> list[str]:
         "extrapolated); R, T within 1 %: the coarsest dx from which every finer level has both "
         "within 1 % of the exact, and that level's seconds; cases run two at a time.\n",
         "media: the accuracy-cost plane")
+    st = stability(data)
+    files += write_table(data.out, "stability", st, markdown(
+        ["contrast", "method form", "C", "steps", "outcome", "E/E0 at the end", "eps_pre"],
+        [[x.contrast, x.label, f"{x.cfl:g}", x.steps, x.outcome,
+          "" if pd.isna(x.energy_rel) else f"{x.energy_rel:.4g}", fmt_e(x.eps_pre, 3)]
+         for x in st.itertuples()])
+        + f"\nRegular lattice, phi 0, dx {STABILITY['dx']:g} m (quick: its own), to the last "
+        "output time; C of the faster medium; E/E0 the acoustic energy of the per-particle "
+        "media [E51] (the standard forms do not conserve it across the jump); a divergence "
+        "is recorded with its step and time.\n", "media: stability of the particle forms")
     files += _figures(s, data.out)
     files += _profiles(data)
     return files
+
+
+def stability(data: StudyData) -> pd.DataFrame:
+    """The stability block at the last output time: outcome, energy and error per form and C."""
+    r = data.rows[data.rows.block == "stability"]
+    r = r.sort_values("t").groupby("case", sort=False).tail(1)
+    r = r.sort_values(["contrast", "method", "form", "cfl"], ascending=[False, True, True, True])
+    out = [dict(contrast=x.contrast, label=f"{x.method} {x.form}", cfl=x.cfl,
+                steps=int(x.steps) if pd.notna(x.steps) else "",
+                outcome="stable" if x.status == "done" else str(x.error)[:70],
+                energy_rel=x.energy_rel, eps_pre=x.eps_pre) for x in r.itertuples()]
+    return pd.DataFrame(out, columns=["contrast", "label", "cfl", "steps", "outcome",
+                                      "energy_rel", "eps_pre"])
 
 
 def _figures(s: pd.DataFrame, out) -> list[str]:
@@ -236,7 +287,8 @@ def _profiles(data: StudyData) -> list[str]:
     """p' along the interface normal at both output times, moderate contrast, phi 0, regular
     layouts at PROFILE_DX (the quick variant: its finest level): the spurious interface
     pressure in view."""
-    r = data.rows[(data.rows.status == "done") & (data.rows.contrast == "moderate")
+    r = data.rows[(data.rows.status == "done") & (data.rows.block == "dx")
+                  & (data.rows.contrast == "moderate")
                   & (data.rows.phi == 0.0) & (data.rows.layout == "regular")]
     if not len(r):
         return []

@@ -96,6 +96,11 @@ class CSPH(SPH):
     #: relative determinant ``det M / (tr M / 2)^2`` below which M_i counts as singular
     min_rel_det = 1e-3
 
+    #: across media the forms differ as sph's momentum pairs do [E52]: ``consistent``'s
+    #: gradient weighs the neighbours by volume (no force from a uniform pressure),
+    #: ``divergence``'s adjoint momentum by m_j/rho_j^2 (the standard form's weights)
+    media_option = ("correction", ("consistent", "divergence"))
+
     #: line styles of the forms that studies show as schemes of their own (scheme_label)
     scheme_styles = {"cspm": {"color": "C4", "marker": "D"}}
 
@@ -105,17 +110,6 @@ class CSPH(SPH):
         (consistent) form, ``cspm`` for the published study's method, ``csph-<form>`` else."""
         form = options.get("correction") or "consistent"
         return {"consistent": cls.name, "cspm": "cspm"}.get(form, f"{cls.name}-{form}")
-
-    @classmethod
-    def check(cls, problem, disc: Discretisation) -> None:
-        """Also refuse material regions: the density diffusion [E16] acts on rho', which jumps
-        where the sound speed does (p' is continuous), and would smear the interface."""
-        super().check(problem, disc)
-        if problem.geometry.regions:
-            raise ValueError(f"method {cls.name!r} does not support material regions yet "
-                             f"(problem {problem.name!r} has {len(problem.geometry.regions)}): "
-                             "its density diffusion acts on rho', which jumps at an interface; "
-                             "methods that do: sph, fdtd")
 
     @classmethod
     def diffusion_delta(cls, disc: Discretisation) -> float:
@@ -136,7 +130,8 @@ class CSPH(SPH):
             n = self.x.size
             self.L = np.zeros((n, 3))
             self.use = np.zeros(n, bool)
-            self.g = np.zeros((n, 2))  # corrected gradient of rho' (consistent form)
+            self.g = np.zeros((n, 2))  # corrected gradient of q = w rho' (consistent form)
+            self._media_arrays()
             radius = self.kernel.support * self.disc.h
             if self.walls is None:
                 self.interior = self.full_support(self.x, self.y, radius)
@@ -150,6 +145,22 @@ class CSPH(SPH):
                     self._standard_beside_curved_mirrors(radius)
             if self.opts.correction in ("gradient", "divergence"):  # adjoint: stable anywhere
                 self.interior[:] = True
+
+    def _media_arrays(self) -> None:
+        """``pm[i] = (rho0_i, w_i)``, ``w_i = c0_i^2/c0^2`` (c0 the background's) and
+        ``nuw_i = delta h c0_i / w_i`` [E52]: the diffusion acts on ``q = w rho' = p'/c0^2``,
+        continuous across an interface where rho' is not, each medium at its own delta-SPH
+        coefficient; in one medium ``w = 1`` exactly and the arithmetic is the scalar one's."""
+        med, n = self.problem.medium, self.x.size
+        self.pm = np.empty((n, 2))
+        nu = self.opts.diffusion_delta * self.disc.h
+        if self.media is None:
+            self.pm[:, 0], self.pm[:, 1] = med.rho0, 1.0
+            self._nuw = np.full(n, nu * med.c0)
+            return
+        self.pm[:, 0] = self.media.rho0
+        self.pm[:, 1] = self.media.c2 / med.c0**2
+        self._nuw = nu * self.media.c0 / self.pm[:, 1]
 
     def _standard_beside_curved_mirrors(self, radius: float) -> None:
         """The standard adjoint pair within a support radius of a curved mirror wall.
@@ -182,10 +193,13 @@ class CSPH(SPH):
     def _acceleration(self) -> None:
         d, med = self.disc, self.problem.medium
         kid, nl, c2 = self.kernel.kid, self.nl, med.c0**2
-        sph_ops.particle_terms(self.rho, self.mass, med.rho0, c2, self.vol, self.pterm)
+        if self.media is None:
+            sph_ops.particle_terms(self.rho, self.mass, med.rho0, c2, self.vol, self.pterm)
+        else:  # standard pair's terms, each particle's medium (the edge bands use [E8])
+            self.media.terms(self.rho, self.mass, self.vol, self.pterm)
         if self.opts.correction == "consistent":
             csph_ops.acceleration_consistent(self.x, self.y, self.rho, self.pterm, self.vol,
-                                             self.mass, nl.offsets, nl.nbrs, kid, d.h, med.rho0,
+                                             self.mass, nl.offsets, nl.nbrs, kid, d.h, self.pm,
                                              c2, self.min_rel_det, self.interior, self.L,
                                              self.use, self.g, self.fpair, self.acc)
             if self.walls is not None and self.walls.kind == "mirror":
@@ -194,7 +208,7 @@ class CSPH(SPH):
                 self.walls.mirror_vectors(self.x, self.y, self.g)
         elif self.opts.correction in ("gradient", "cspm"):  # L_i only: matrices in one pass
             csph_ops.acceleration_corrected(self.x, self.y, self.rho, self.pterm, self.vol,
-                                            self.mass, nl.offsets, nl.nbrs, kid, d.h, med.rho0,
+                                            self.mass, nl.offsets, nl.nbrs, kid, d.h, self.pm,
                                             c2, self.min_rel_det,
                                             self.opts.correction == "gradient", self.interior,
                                             self.L, self.use, self.fpair, self.acc)
@@ -215,16 +229,14 @@ class CSPH(SPH):
             self.walls.mirror_matrices(self.x, self.y, self.L, self.use)
 
     def _continuity(self) -> None:
-        med = self.problem.medium
         args = (self.x, self.y, self.u, self.v, self.rho, self.vol, self.nl.offsets, self.nl.nbrs,
-                self.fpair, med.rho0, self.opts.continuity == "rho", self.L)
+                self.fpair, self.pm, self.opts.continuity == "rho", self.L)
         if self.opts.correction == "gradient":
             csph_ops.continuity_adjoint(*args, self._active, self.drho)
         else:  # g is zero (and unused) in the divergence form
-            csph_ops.continuity_rate(*args, self.g, self._nu, self._active, self.drho)
+            csph_ops.continuity_rate(*args, self.g, self._nuw, self._active, self.drho)
 
     def _setup(self) -> None:
-        self._nu = self.opts.diffusion_delta * self.disc.h * self.problem.medium.c0
         super()._setup()
         self._momentum0 = self.momentum()
 

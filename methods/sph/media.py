@@ -33,7 +33,8 @@ class ParticleMedia:
 
     def __init__(self, rho0: np.ndarray, c0: np.ndarray, form: str, continuity_rho: bool):
         self.rho0 = np.ascontiguousarray(rho0, dtype=float)
-        self.c2 = np.ascontiguousarray(c0, dtype=float) ** 2
+        self.c0 = np.ascontiguousarray(c0, dtype=float)
+        self.c2 = self.c0**2
         self.number_density = form == "number-density"
         self.form_rho = continuity_rho
         n = self.rho0.size

@@ -352,7 +352,7 @@ class SPH(Method):
         self._impose_density(t1)
         if self.nl.stale(self.x, self.y):
             # acoustic displacements are tiny: a stale list usually means a blow-up
-            self._check_finite(self.rho * self.problem.medium.c0**2)
+            self._check_finite(self.rho * self._c2(self.rho.size))
             with timed(self.timings, "neighbour"):
                 self.nl.build(self.x, self.y)
             self._on_rebuild()

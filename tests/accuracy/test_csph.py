@@ -12,6 +12,11 @@ from methods.sph.neighbours import build_csr
 from problems import Domain, GaussianPulse
 
 
+def one_medium(n: int, rho0: float) -> np.ndarray:
+    """The kernels' per-particle medium ``(rho0_i, w_i)`` of a single medium (w = 1)."""
+    return np.column_stack([np.full(n, rho0), np.ones(n)])
+
+
 def linear_operators(delta, seed=0, kernel="cubic", h_ratio=1.44):
     """[E14] gradient of p' = a + g.x and [E15] divergence of u = b + G x on a square patch
     with free edges and corners; standard SPH's [E8]/[E6] on the same particles."""
@@ -22,6 +27,7 @@ def linear_operators(delta, seed=0, kernel="cubic", h_ratio=1.44):
         x, y = perturb(x, y, np.ones(x.size, bool), delta, dx, seed)
     off, nb = build_csr(x, y, 2 * h)
     kid, n = KERNELS[kernel].kid, x.size
+    pm = one_medium(n, rho0)
     rng = np.random.default_rng(seed)
     rho = rng.uniform(-0.01, 0.01, n)  # any positive densities: V_j = m_j/rho_j varies
     mass = np.full(n, rho0 * dx * dx)
@@ -40,7 +46,7 @@ def linear_operators(delta, seed=0, kernel="cubic", h_ratio=1.44):
     L2, use2 = np.empty((n, 3)), np.empty(n, bool)
     pterm_p = np.empty(n)
     sph_ops.particle_terms(rho_p, mass, rho0, c2, np.empty(n), pterm_p)
-    csph_ops.acceleration_corrected(x, y, rho_p, pterm_p, vol, mass, off, nb, kid, h, rho0, c2,
+    csph_ops.acceleration_corrected(x, y, rho_p, pterm_p, vol, mass, off, nb, kid, h, pm, c2,
                                     1e-3, True, np.ones(n, bool), L2, use2, fpair, acc)
     assert np.array_equal(L, L2) and np.array_equal(use, use2)  # fused pass, same matrices
     grad = -(rho0 + rho_p)[:, None] * np.column_stack([ax, ay])
@@ -49,8 +55,8 @@ def linear_operators(delta, seed=0, kernel="cubic", h_ratio=1.44):
     v = -2.0 + G[1, 0] * x + G[1, 1] * y
     d = np.empty(n)
     every = np.arange(n)
-    csph_ops.continuity_rate(x, y, u, v, rho, vol, off, nb, fpair, rho0, True, L,
-                             np.zeros((n, 2)), 0.0, every, d)
+    csph_ops.continuity_rate(x, y, u, v, rho, vol, off, nb, fpair, pm, True, L,
+                             np.zeros((n, 2)), np.zeros(n), every, d)
     div = -d / (rho0 + rho)
     # the consistent form's fused pass (interior everywhere: corrected at edges too) and its
     # continuity rate with the density diffusion on, fed the linear density's gradients
@@ -59,14 +65,14 @@ def linear_operators(delta, seed=0, kernel="cubic", h_ratio=1.44):
     ax3, ay3 = acc3
     pterm3 = np.empty(n)
     sph_ops.particle_terms(rho_p, mass, rho0, c2, np.empty(n), pterm3)
-    csph_ops.acceleration_consistent(x, y, rho_p, pterm3, vol, mass, off, nb, kid, h, rho0, c2,
+    csph_ops.acceleration_consistent(x, y, rho_p, pterm3, vol, mass, off, nb, kid, h, pm, c2,
                                      1e-3, np.ones(n, bool), L3, use3, g_rho, fpair, acc3)
     assert np.array_equal(L3, L2) and np.array_equal(use3, use2)
     grad3 = -(rho0 + rho_p)[:, None] * np.column_stack([ax3, ay3])
     d3 = np.empty(n)
     # diffusion of rho' = rho_p with its own (exact) corrected gradients: D = 0 identically
-    csph_ops.continuity_rate(x, y, u, v, rho_p, vol, off, nb, fpair, rho0, False, L, g_rho,
-                             0.5, every, d3)
+    csph_ops.continuity_rate(x, y, u, v, rho_p, vol, off, nb, fpair, pm, False, L, g_rho,
+                             np.full(n, 0.5), every, d3)
     div3 = -d3 / rho0
     # standard SPH on the same particles (sum-form gradient, difference-form divergence)
     sph_ops.particle_terms(rho_p, mass, rho0, c2, np.empty(n), pterm)
@@ -109,6 +115,7 @@ def cspm_operators(delta, seed=3, dx=0.1, h_ratio=1.44, vol_jitter=0.1):
         x, y = perturb(x, y, np.ones(x.size, bool), delta, dx, seed)
     off, nb = build_csr(x, y, 2 * h)
     kid, n = KERNELS["cubic"].kid, x.size
+    pm = one_medium(n, rho0)
     mass = np.full(n, rho0 * dx * dx)
     vol = dx * dx * np.random.default_rng(seed).uniform(1 - vol_jitter, 1 + vol_jitter, n)
 
@@ -117,15 +124,15 @@ def cspm_operators(delta, seed=3, dx=0.1, h_ratio=1.44, vol_jitter=0.1):
         acc, L, use, pterm = np.empty((2, n)), np.empty((n, 3)), np.empty(n, bool), np.empty(n)
         sph_ops.particle_terms(rho, mass, rho0, c2, np.empty(n), pterm)
         fpair = np.empty(off[-1])
-        csph_ops.acceleration_corrected(x, y, rho, pterm, vol, mass, off, nb, kid, h, rho0, c2,
+        csph_ops.acceleration_corrected(x, y, rho, pterm, vol, mass, off, nb, kid, h, pm, c2,
                                         1e-3, cross, np.ones(n, bool), L, use, fpair, acc)
         return -(rho0 + rho)[:, None] * acc.T, L, fpair
 
     def div(u, v, cross):
         _, L, fpair = grad(np.zeros(n), cross)
         out = np.empty(n)
-        csph_ops.continuity_rate(x, y, u, v, np.zeros(n), vol, off, nb, fpair, rho0, False, L,
-                                 np.zeros((n, 2)), 0.0, np.arange(n), out)
+        csph_ops.continuity_rate(x, y, u, v, np.zeros(n), vol, off, nb, fpair, pm, False, L,
+                                 np.zeros((n, 2)), np.zeros(n), np.arange(n), out)
         return -out / rho0
 
     return x, y, grad, div

@@ -33,12 +33,14 @@ def _run(method, pb, steps, **opts):
     return m, m.advance_to(steps * m.disc.dt)
 
 
-@pytest.mark.parametrize("method, opts, rel", [("sph", {}, 0.0),
-                                               ("sph", {"layout": "perturbed", "delta": 0.1}, 0.0),
-                                               ("fdtd", {}, 1e-12)])
+@pytest.mark.parametrize("method, opts, rel", [
+    ("sph", {}, 0.0), ("sph", {"layout": "perturbed", "delta": 0.1}, 0.0),
+    ("csph", {}, 0.0), ("csph", {"layout": "perturbed", "delta": 0.1}, 0.0),
+    ("csph", {"correction": "divergence"}, 0.0), ("fdtd", {}, 1e-12)])
 def test_equal_media_reproduce_the_single_medium_run(method, opts, rel):
-    """rho2 = rho1, c2 = c1: SPH's per-particle media give bitwise the single-medium run (the
-    same arithmetic on equal numbers); FDTD's weighted scheme with uniform coefficients
+    """rho2 = rho1, c2 = c1: SPH's and CSPH's per-particle media give bitwise the
+    single-medium run (the same arithmetic on equal numbers: w = 1 exactly [E52]); FDTD's
+    weighted scheme with uniform coefficients
     agrees with the plain Yee kernels to round-off (1/(1/K) is K to an ulp)."""
     same = dict(rho2=1.0, c2=340.0)
     _, a = _run(method, InterfacePulse(**same), 80, **opts)
@@ -81,10 +83,11 @@ def test_fdtd_reflection_and_transmission_within_one_percent_at_dx_006():
     assert np.all(np.isfinite(pk))
 
 
-def _uniform_pressure_acceleration(form):
-    """SPH's acceleration when p' is the same everywhere, the interface at x = 0 (phi 0)."""
+def _uniform_pressure_acceleration(method, form):
+    """The acceleration when p' is the same everywhere, the interface at x = 0 (phi 0)."""
     pb = InterfacePulse()
-    m = get_method("sph")(pb, resolve_discretisation(pb, dx=0.12, momentum=form))
+    cls = get_method(method)
+    m = cls(pb, resolve_discretisation(pb, dx=0.12, **{cls.media_option[0]: form}))
     m.rho[:] = 1e-3 / m.media.c2  # p' = 1e-3 Pa on both sides
     m._acceleration()
     inner = (np.abs(m.x) < 0.5) & (np.abs(m.y) < 2.0)  # near the interface, far from edges
@@ -92,14 +95,19 @@ def _uniform_pressure_acceleration(form):
     return np.max(np.abs(m.ax[inner])), np.max(np.abs(m.ax[far]))
 
 
-def test_only_the_number_density_form_keeps_a_uniform_pressure_at_rest():
-    """Across a density jump the standard form's weights m_j/rho_j^2 differ on the two sides,
-    so a uniform pressure pushes the particles at the interface; the number-density form's
-    weights are the volumes, equal on one lattice up to their compression p'/(rho0 c0^2)
-    (~1e-8 here, different in the two media), so its net force is that much smaller; away
-    from the interface both vanish on the regular lattice."""
-    std_near, std_far = _uniform_pressure_acceleration("standard")
-    nd_near, nd_far = _uniform_pressure_acceleration("number-density")
+@pytest.mark.parametrize("method, standard, preserving", [
+    ("sph", "standard", "number-density"), ("csph", "divergence", "consistent")])
+def test_only_the_volume_weighted_form_keeps_a_uniform_pressure_at_rest(method, standard,
+                                                                         preserving):
+    """Across a density jump the standard form's weights m_j/rho_j^2 differ on the two sides
+    (sph's [E8], csph's divergence form's adjoint momentum), so a uniform pressure pushes the
+    particles at the interface; the number-density form's weights are the volumes, equal on
+    one lattice up to their compression p'/(rho0 c0^2) (~1e-8 here, different in the two
+    media), and csph's consistent gradient sums volume-weighted differences p'_j - p'_i
+    [E52], so their net force is that much smaller; away from the interface all vanish on
+    the regular lattice."""
+    std_near, std_far = _uniform_pressure_acceleration(method, standard)
+    nd_near, nd_far = _uniform_pressure_acceleration(method, preserving)
     scale = 1e-3 / (0.12 * 1.0)  # p' / (dx rho): an O(1) pressure gradient's acceleration
     assert std_near > 0.1 * scale
     assert nd_near < 1e-6 * std_near
@@ -118,8 +126,6 @@ def test_perturbed_particles_stay_in_their_medium():
 
 def test_unsupported_combinations_are_refused_with_the_reason():
     pb = InterfacePulse()
-    with pytest.raises(ValueError, match="material regions"):
-        get_method("csph").check(pb, resolve_discretisation(pb, dx=0.12))
     with pytest.raises(ValueError, match="belongs to sph"):
         get_method("csph").check(pb, resolve_discretisation(pb, dx=0.12, momentum="number-density"))
     # the Courant number is the fastest medium's: air-water's water at 1480 m/s

@@ -21,8 +21,9 @@ def test_quick_media_study_has_every_combination(quick_media):
     rows = pd.read_csv(quick_media / "runs.csv")
     cases = STUDIES["media"].cases(True)
     assert len(rows) == sum(2 for _ in cases)  # two output times each
-    assert set(rows.method) == {"sph", "fdtd"}  # csph refuses material regions
+    assert set(rows.method) == {"sph", "csph", "fdtd"}
     assert set(rows[rows.method == "sph"].form) == {"standard", "number-density"}
+    assert set(rows[rows.method == "csph"].form) == {"consistent", "divergence"}
     # a run that diverges is a result, recorded with where and when; none fails otherwise
     assert set(rows.status) <= {"done", "diverged"}
     s = pd.read_csv(quick_media / "media.csv")
