@@ -228,6 +228,18 @@ def report(data: StudyData) -> list[str]:
         "extrapolated); R, T within 1 %: the coarsest dx from which every finer level has both "
         "within 1 % of the exact, and that level's seconds; cases run two at a time.\n",
         "media: the accuracy-cost plane")
+    sp = spurious(s)
+    files += write_table(data.out, "spurious", sp, markdown(
+        ["contrast", "phi", "method", "layout", "dx", "baseline form", "its interface error",
+         "form", "its interface error", "ratio"],
+        [[x.contrast, f"{x.phi:g}", x.method, x.layout, f"{x.dx:g}", x.baseline,
+          fmt_e(x.baseline_error, 3), x.form, fmt_e(x.interface_error, 3),
+          "" if pd.isna(x.ratio) else f"{x.ratio:.3g}"] for x in sp.itertuples()])
+        + "\nThe spurious interface pressure: max |p' - p'_exact| within two smoothing lengths "
+        "of the interface over A, at the last output time (the pulses are clear of the "
+        "interface), mean over seeds; each method's other forms against its baseline, the first "
+        "of its `media_option` (the standard weights m_j/rho_j^2).\n",
+        "media: the spurious interface pressure, form against form")
     st = stability(data)
     files += write_table(data.out, "stability", st, markdown(
         ["contrast", "method form", "C", "steps", "outcome", "E/E0 at the end", "eps_pre"],
@@ -241,6 +253,28 @@ def report(data: StudyData) -> list[str]:
     files += _figures(s, data.out)
     files += _profiles(data)
     return files
+
+
+def spurious(s: pd.DataFrame) -> pd.DataFrame:
+    """Per method with several media forms: each form's interface error at the last output
+    time against its baseline form's (the first of its ``media_option``), level by level."""
+    last = s[s.t == s.groupby(["contrast", "phi"]).t.transform("max")].copy()
+    last["layout_name"] = [layout_label(d) for d in last.delta]
+    out = []
+    keys = ["contrast", "phi", "method", "layout_name", "dx"]
+    for (c, phi, m, lay, dx), g in last.groupby(keys, sort=False):
+        forms = getattr(get_method(m), "media_option", (None, ()))[1]
+        if len(forms) < 2:
+            continue
+        err = dict(zip(g.form, g.interface_error))
+        base = forms[0]
+        for f in forms[1:]:
+            if base in err and f in err:
+                out.append(dict(contrast=c, phi=phi, method=m, layout=lay, dx=dx, baseline=base,
+                                baseline_error=err[base], form=f, interface_error=err[f],
+                                ratio=err[f] / err[base] if err[base] > 0 else math.nan))
+    return pd.DataFrame(out, columns=["contrast", "phi", "method", "layout", "dx", "baseline",
+                                      "baseline_error", "form", "interface_error", "ratio"])
 
 
 def stability(data: StudyData) -> pd.DataFrame:
