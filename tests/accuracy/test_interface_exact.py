@@ -271,3 +271,243 @@ def test_a_method_without_media_refuses_it_clearly(capsys, tmp_path):
                  "--out", str(tmp_path / "o")]) == 2
     assert "does not support material regions" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+# ---------------------------------------------------------------- oblique incidence [E60]-[E63]
+
+OBLIQUE = [dict(incidence=20.0), dict(incidence=20.0, phi=30.0)]
+
+
+def _snell(kw):
+    """theta_t, R and T from independent formulas: Snell by numpy's arcsin, R from the
+    normal impedances Z/cos theta (R = (Z2/ct - Z1/ci)/(Z2/ct + Z1/ci)), T = 1 + R."""
+    rho1, c1, rho2, c2 = CONTRASTS[kw.get("contrast", "moderate")]
+    c2 = kw.get("c2", c2)
+    rho2 = kw.get("rho2", rho2)
+    ti = np.deg2rad(kw.get("incidence", 0.0))
+    tt = np.arcsin(c2 / c1 * np.sin(ti))
+    za, zb = rho1 * c1 / np.cos(ti), rho2 * c2 / np.cos(tt)
+    R = (zb - za) / (zb + za)
+    return tt, R, 1.0 + R
+
+
+@pytest.mark.parametrize("kw", OBLIQUE)
+def test_oblique_continuity_at_the_interface(kw):
+    """At 20 degrees on the moderate contrast: on xi = 0 (every sigma of the domain, 41 times
+    while the pulse crosses the origin) p' and u.n of medium 1 (incident + reflected) equal
+    those of medium 2 (transmitted) to 1e-12 relative (Snell makes the three arguments agree
+    along the line; R, T [E60] the amplitudes); through exact() too, on lattice-aligned
+    interface points at phi = 0 (xi exactly 0). The tangential velocity jumps (a fluid
+    interface slips)."""
+    pb = InterfacePulse(**kw)
+    ci, si, ct, st = pb.angles
+    d = pb.domain
+    sig = np.linspace(-max(-d.ymin, d.ymax, -d.xmin, d.xmax), max(d.ymax, d.xmax), 3001)
+    worst = [0.0, 0.0]
+    for t in np.linspace((pb.d0 - 3 * pb.b) / pb.c1, (pb.d0 + 3 * pb.b) / pb.c1, 41):
+        k = pb.copies_frame(np.zeros_like(sig), sig, t)
+        p1, p2 = k["incident"] + k["reflected"], k["transmitted"]
+        u1, u2 = (k["incident"] - k["reflected"]) * ci / pb.Z1, k["transmitted"] * ct / pb.Z2
+        ep = np.max(np.abs(p1 - p2)) / np.max(np.abs(p2))
+        eu = np.max(np.abs(u1 - u2)) / np.max(np.abs(u2))
+        worst = [max(worst[0], ep), max(worst[1], eu)]
+        if pb.phi == 0.0:
+            x, y = np.zeros_like(sig), sig  # xi = x = 0 exactly
+            e = pb.exact(x, y, t)
+            assert np.all(pb.xi(x, y) == 0.0) and np.all(pb.in_medium2(x, y))
+            np.testing.assert_allclose(e.p, p2, rtol=0, atol=1e-12 * np.max(np.abs(p2)))
+            np.testing.assert_allclose(e.u, u2, rtol=0, atol=1e-12 * np.max(np.abs(u2)))
+            xm = np.full_like(sig, -1e-300)  # the medium-1 limit: exact() of medium 1
+            em = pb.exact(xm, y, t)
+            assert not np.any(pb.in_medium2(xm, y))
+            np.testing.assert_allclose(em.p, e.p, rtol=0, atol=1e-12 * np.max(np.abs(p2)))
+            np.testing.assert_allclose(em.u, e.u, rtol=0, atol=1e-12 * np.max(np.abs(u2)))
+    print(f"oblique continuity {kw}: max rel |dp'| {worst[0]:.2e}, |d u.n| {worst[1]:.2e}")
+    assert worst[0] <= 1e-12 and worst[1] <= 1e-12
+
+
+@pytest.mark.parametrize("kw", OBLIQUE + [dict(incidence=20.0, c2=250.0),
+                                          dict(incidence=10.0, contrast="air-water")])
+def test_oblique_snell_and_coefficients(kw):
+    """Snell (sin theta_t/c2 = sin theta_i/c1: the trace velocity along the interface matches,
+    to round-off), R and T [E60] against the independent _snell, energy flux conserved
+    (ci (1 - R^2)/Z1 = ct T^2/Z2), directions unit and mirrored, u = p'/(rho c) k per copy."""
+    pb = InterfacePulse(**kw)
+    ci, si, ct, st = pb.angles
+    tt, R, T = _snell(kw)
+    assert si / pb.c1 == pytest.approx(st / pb.c2, rel=1e-15)
+    assert math.asin(st) == pytest.approx(tt, rel=1e-14)
+    assert pb.R == pytest.approx(R, rel=1e-13, abs=1e-15)
+    assert pb.T == pytest.approx(T, rel=1e-13)
+    assert pb.T == pytest.approx(1.0 + pb.R, rel=1e-15)
+    assert ci * (1 - pb.R**2) / pb.Z1 == pytest.approx(ct * pb.T**2 / pb.Z2, rel=1e-13)
+    k = pb.directions
+    nx, ny = pb.normal
+    for v in k.values():
+        assert math.hypot(*v) == pytest.approx(1.0, rel=1e-15)
+    assert k["incident"][0] * nx + k["incident"][1] * ny == pytest.approx(ci, rel=1e-15)
+    assert k["reflected"][0] * nx + k["reflected"][1] * ny == pytest.approx(-ci, rel=1e-15)
+    # a point in each medium, on each copy's centre line at t2, away from the other copies
+    t = pb.output_times[-1]
+    s = pb.c1 * t - pb.d0
+    for name, Z, amp, sgn in (("reflected", pb.Z1, pb.R, -1), ("transmitted", pb.Z2, pb.T, 1)):
+        (px, py) = pb.peak_points()[1]
+        j = 0 if name == "reflected" else 1
+        e = pb.exact(px[j:j + 1], py[j:j + 1], t)
+        kx, ky = k[name]
+        inc = pb.copies(px[j:j + 1], py[j:j + 1], t)["incident"][0] if sgn < 0 else 0.0
+        assert e.p[0] - inc == pytest.approx(amp * pb.A, rel=1e-12)
+        assert e.u[0] - inc / pb.Z1 * k["incident"][0] == pytest.approx(amp / Z * kx, rel=1e-9,
+                                                                         abs=1e-15)
+        assert e.v[0] - inc / pb.Z1 * k["incident"][1] == pytest.approx(amp / Z * ky, rel=1e-9,
+                                                                         abs=1e-15)
+    print(f"snell {kw}: theta_t {math.degrees(math.asin(st)):.6f} deg, R {pb.R:.16f}, "
+          f"T {pb.T:.16f}; independent R {R:.16f}")
+
+
+def test_moderate_20_degrees_hard_coded():
+    """Closed-form values at 20 degrees, moderate contrast (computed by hand from
+    sin theta_t = 1.5 sin 20 = 0.513030, cos 0.858372; R = (1020 ci - 340 ct)/(1020 ci + 340 ct))."""
+    pb = InterfacePulse(incidence=20.0)
+    assert math.degrees(math.asin(pb.angles[3])) == pytest.approx(30.8659, abs=1e-4)
+    assert pb.R == pytest.approx(0.53317, abs=1e-5) and pb.T == pytest.approx(1.53317, abs=1e-5)
+
+
+@pytest.mark.parametrize("kw", CASES)
+def test_default_incidence_is_the_normal_incidence_case(kw):
+    """incidence 0 (the default) is [E45]-[E49] bit for bit: the same fields as InterfacePulse
+    without it, and as [E45]'s formula written out here; R and T [E46] exactly; the same domain,
+    output times and error region; describe() only gains ``incidence: 0.0``. The oblique
+    activation [E61] agrees with [E47] there (to round-off) and the piecewise bound [E61] is no lower than
+    [E48] (finer pieces, distances to pieces >= to lines)."""
+    pb, p0 = InterfacePulse(**kw), InterfacePulse(**kw, incidence=0.0)
+    assert pb == p0 and pb.incidence == 0.0 and pb.describe()["incidence"] == 0.0
+    assert pb.R == (pb.Z2 - pb.Z1) / (pb.Z2 + pb.Z1) and pb.T == 2 * pb.Z2 / (pb.Z2 + pb.Z1)
+    assert pb.domain == p0.domain and pb.output_times == p0.output_times
+    d = pb.domain
+    rng = np.random.default_rng(11)
+    x, y = rng.uniform(d.xmin, d.xmax, 3000), rng.uniform(d.ymin, d.ymax, 3000)
+    nx, ny = pb.normal
+    xi = x * nx + y * ny
+    g = lambda s: pb.A * np.exp(-math.log(2.0) * (s / pb.b) ** 2)
+    two = pb.in_medium2(x, y)
+    for t in (0.0, *pb.output_times):
+        e = pb.exact(x, y, t)
+        pi, pr = g(xi + pb.d0 - pb.c1 * t), pb.R * g(-xi + pb.d0 - pb.c1 * t)
+        pt = pb.T * g((pb.c1 / pb.c2) * xi + pb.d0 - pb.c1 * t)
+        p = np.where(two, pt, pi + pr)
+        un = np.where(two, pt / pb.Z2, (pi - pr) / pb.Z1)
+        np.testing.assert_array_equal(e.p, p)
+        np.testing.assert_array_equal(e.u, un * nx)
+        np.testing.assert_array_equal(e.v, un * ny)
+        np.testing.assert_array_equal(e.rho, p / np.where(two, pb.c2, pb.c1) ** 2)
+    X, Y = np.meshgrid(np.arange(d.xmin, d.xmax + 1e-9, 0.2), np.arange(d.ymin, d.ymax + 1e-9, 0.2))
+    for t in pb.output_times:
+        np.testing.assert_array_equal(pb.error_region(X, Y, t), p0.error_region(X, Y, t))
+    # the same formula in another operation order: equal to round-off
+    np.testing.assert_allclose(pb.activation_at(x, y), pb.activation(xi), rtol=1e-14, atol=0)
+    assert np.all(pb._arrival_bound_pieces(X, Y) >= pb.arrival_bound(X, Y) - 1e-15)
+
+
+@pytest.mark.parametrize("kw, text", [
+    (dict(contrast="air-water", incidence=20.0), "critical angle asin\\(c1/c2\\) = 13.4"),
+    (dict(incidence=41.9), "critical angle asin\\(c1/c2\\) = 41.81"),
+    (dict(incidence=60.0), "beyond the critical angle"),
+    (dict(incidence=-5.0), "incidence must be in \\[0, 90\\)"),
+    (dict(incidence=90.0, c2=250.0), "incidence must be in \\[0, 90\\)"),
+    (dict(incidence=math.nan), "incidence must be a finite number"),
+])
+def test_oblique_refusals(kw, text):
+    """At or beyond the critical angle (total reflection: evanescent transmission and a
+    Hilbert-phase-shifted reflection, not plane copies) and outside [0, 90) degrees."""
+    with pytest.raises(ValueError, match=text):
+        InterfacePulse(**kw)
+
+
+def _activation_brute_oblique(pb, qx, qy, dt=5e-6):
+    """As _activation_brute, with each copy's argument k . q built here from the angles
+    (numpy's arcsin for Snell): earliest time on a dt grid at which a copy present at q has
+    |argument| <= 3 b, minus dt."""
+    ts = np.arange(0.0, pb.output_times[-1] + 2 * dt, dt)
+    ti = np.deg2rad(pb.incidence)
+    tt = np.arcsin(pb.c2 / pb.c1 * np.sin(ti))
+    ph = np.deg2rad(pb.phi)
+    n, tau = np.array([np.cos(ph), np.sin(ph)]), np.array([-np.sin(ph), np.cos(ph)])
+    ki, kt = np.cos(ti) * n + np.sin(ti) * tau, np.cos(tt) * n + np.sin(tt) * tau
+    kr = ki - 2 * (ki @ n) * n
+    dot = lambda k: (qx * k[0] + qy * k[1])[:, None]
+    c1, d0, w = pb.c1, pb.d0, SUPPORT * pb.b
+    two = pb.in_medium2(qx, qy)[:, None]
+    cov1 = (np.abs(dot(ki) + d0 - c1 * ts) <= w) | (np.abs(dot(kr) + d0 - c1 * ts) <= w)
+    cov2 = np.abs(c1 / pb.c2 * dot(kt) + d0 - c1 * ts) <= w
+    cover = np.where(two, cov2, cov1)
+    first = np.where(cover.any(axis=1), ts[np.argmax(cover, axis=1)], np.inf)
+    return np.maximum(first - dt, 0.0)
+
+
+@pytest.mark.parametrize("kw", OBLIQUE + [dict(incidence=20.0, c2=250.0),
+                                          dict(incidence=20.0, rho2=1.0, c2=340.0)])
+def test_oblique_error_region_is_out_of_reach_of_the_edges(kw):
+    """[E61] against brute force, as for normal incidence: edge points every 10 cm, their
+    activation from a time grid (within one step of activation_at), exact first arrivals
+    from _fastest; on the region's border at both output times every a(q) + tau(q, x) exceeds
+    t - 10 cm/c_slow. The region holds the copies' cores on the normal through the origin
+    [E63]: at t1 the incident/transmitted centre within +-b of the origin along k_i, at t2 the
+    reflected and transmitted centres, +-b along their k and +-2 b along their fronts."""
+    pb = InterfacePulse(**kw)
+    d = pb.domain
+    qx, qy = [], []
+    for (ax, ay), (bx, by) in pb.edges():
+        n = int(math.ceil(math.hypot(bx - ax, by - ay) / 0.1)) + 1
+        s = np.linspace(0, 1, n)
+        qx.append(ax + s * (bx - ax))
+        qy.append(ay + s * (by - ay))
+    qx, qy = np.concatenate(qx), np.concatenate(qy)
+    a = _activation_brute_oblique(pb, qx, qy)
+    act = pb.activation_at(qx, qy)
+    fin = np.isfinite(a)
+    assert np.all(act[~fin] > pb.output_times[-1])  # the grid stops at t2
+    assert np.all(act[fin] <= a[fin] + 5.1e-6) and np.all(act[fin] >= a[fin] - 1e-12)
+    xs = np.arange(d.xmin, d.xmax + 1e-9, 0.1)
+    ys = np.arange(d.ymin, d.ymax + 1e-9, 0.1)
+    X, Y = np.meshgrid(xs, ys)
+    slack = 0.1 / min(pb.c1, pb.c2)
+    worst = []
+    for t in pb.output_times:
+        m = pb.error_region(X, Y, t)
+        assert m.sum() > 200, t
+        inner = m.copy()
+        inner[1:-1, 1:-1] &= m[:-2, 1:-1] & m[2:, 1:-1] & m[1:-1, :-2] & m[1:-1, 2:]
+        border = m & ~inner
+        bx, by = X[border], Y[border]
+        sel = np.random.default_rng(1).choice(bx.size, min(bx.size, 150), replace=False)
+        bx, by = bx[sel], by[sel]
+        tau = _fastest(pb, qx[None, :], qy[None, :], bx[:, None], by[:, None])
+        reach = a[None, :] + tau
+        worst.append(float(np.min(reach) - t))
+        assert np.all(reach > t - slack), (t, np.min(reach))
+    k = pb.directions
+    nx, ny = pb.normal
+    ci, _, ct, _ = pb.angles
+    s2 = pb.c1 * pb.output_times[-1] - pb.d0
+    r = pb.c2 / pb.c1
+    cores = [(pb.output_times[0], np.zeros(2), k["incident"], 1.0),
+             (pb.output_times[0], np.zeros(2), k["transmitted"], r),
+             (pb.output_times[-1], -s2 / ci * np.array(pb.normal), k["reflected"], 1.0),
+             (pb.output_times[-1], r * s2 / ct * np.array(pb.normal), k["transmitted"], r)]
+    for t, c, (kx, ky), width in cores:
+        along, across = np.meshgrid(np.linspace(-1, 1, 5) * pb.b * width,
+                                    np.linspace(-2, 2, 9) * pb.b)
+        px = c[0] + along * kx - across * ky
+        py = c[1] + along * ky + across * kx
+        assert np.all(pb.error_region(px, py, t)), (t, c)
+    print(f"oblique region {kw}: domain {d}; min over border of a + tau - t: "
+          f"{worst[0] * 1e3:.3f} ms at t1, {worst[1] * 1e3:.3f} ms at t2 (slack allowed "
+          f"{slack * 1e3:.3f} ms); region at t2 {pb.error_region(X, Y).mean():.1%} of the domain")
+
+
+@pytest.mark.parametrize("kw", OBLIQUE)
+def test_oblique_each_medium_satisfies_linear_acoustics(kw):
+    """As test_each_medium_satisfies_linear_acoustics for the oblique copies [E60]: residuals
+    below 1e-4 of the terms, falling 4x when the steps halve."""
+    test_each_medium_satisfies_linear_acoustics(kw)
