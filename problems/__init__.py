@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from .base import Boundary, Defaults, Domain, ExactFields, Medium, Problem
 from .cylinder import CylinderPulse
+from .fluid_cylinder import FluidCylinderCase
 from .gaussian import GaussianPulse
 from .interface import InterfacePulse
 from .plane_wave import PlaneWave
@@ -11,7 +12,8 @@ from .registry import Registry
 from .wall import WallPulse
 
 PROBLEMS = Registry("problem", "sph_acoustics_bench.problems",
-                    (PlaneWave, GaussianPulse, WallPulse, CylinderPulse, InterfacePulse),
+                    (PlaneWave, GaussianPulse, WallPulse, CylinderPulse, InterfacePulse,
+                     FluidCylinderCase),
                     required=("name",), base=Problem)
 
 
@@ -22,4 +24,4 @@ def get_problem(name: str, **params) -> Problem:
 
 __all__ = ["PROBLEMS", "get_problem", "Problem", "Medium", "Domain", "Boundary", "Defaults",
            "ExactFields", "PlaneWave", "GaussianPulse", "WallPulse", "CylinderPulse",
-           "InterfacePulse"]
+           "InterfacePulse", "FluidCylinderCase"]
