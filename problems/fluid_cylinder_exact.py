@@ -63,7 +63,9 @@ def resonances(a: float, rho: float, c: float, omega_max: float, K: int) -> np.n
     for k in range(K + 1):
         if k > ymax:  # j_{k,1}, j'_{k,1} > k: no zeros below ymax
             break
-        n = int(ymax / math.pi) + 3   # more zeros than lie below ymax (spacing > pi/... >= 2.9)
+        # zeros of J_k, J_k' are spaced by about pi (> 2.9): n exceeds the count below ymax
+        n = int(ymax / math.pi) + 3
+        # jnp_zeros(0, n) omits y = 0 (the omega -> 0 end, graded like the rigid grid)
         for dense, zeros in ((True, jn_zeros(k, n)), (False, jnp_zeros(k, n))):
             for yr in zeros[zeros < ymax]:
                 x = c * yr
