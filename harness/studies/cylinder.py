@@ -5,20 +5,23 @@ against the exact ones, observed orders, the accuracy-cost plane (docs/usage.md)
 Each method declares how it realises walls (``wall_option``) and its layouts; the study
 iterates them. Each method runs at its own best-practice Courant number (:data:`CFL`); a
 check block reruns the D/20 cases at C 0.1 to show what that choice costs in accuracy.
+The same study of another cylinder problem (the penetrable one: :mod:`.fluid_cylinder`) is a
+:class:`Setup` naming its problem and the method option it iterates.
 """
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
 
-from methods import get_method
+from methods import get_method, resolve_discretisation
 from problems import get_problem
 
 from ..analysis.fits import loglog_slope
 from ..output import style
-from ..output.tables import fmt_e, markdown, write_table
+from ..output.tables import fmt_e, layout_label, markdown, write_table
 from ..study.spec import CaseSpec, Study, StudyData
 from .common import (cost_cell, dash, line_styles, seconds_to_reach, solver_seconds,
                      wall_label, wall_layouts)
@@ -39,38 +42,100 @@ METRIC = "probe_rms"
 TABLE_TAUS = tuple(6.0 + 0.5 * k for k in range(9))
 
 
-def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
+@dataclass(frozen=True)
+class Setup:
+    """What a cylinder study runs: its problem, the method option whose choices it iterates
+    (``wall_option`` or ``media_option``: the option's name and choices), its levels, seeds
+    and perturbations, the check block's Courant number (None: no check block), and how its
+    tables and figures are named."""
+
+    problem: str = "cylinder"
+    option: str = "wall_option"
+    title: str = "cylinder"
+    what: str = "treatment"
+    exact_eqs: str = "[E38]-[E40]"
+    levels: dict = field(default_factory=lambda: LEVELS)
+    seeds: tuple = SEEDS
+    deltas: tuple = DELTAS
+    check_cfl: float | None = CHECK_CFL
+    #: labels with these words draw dashed in the probe figure
+    dashed: tuple = ("mirror", "staircase")
+
+    def choices(self, method: str) -> tuple[str | None, tuple] | None:
+        """The method's option and the choices the study iterates, None if it has no place in
+        the study: beside walls its ``wall_option``; across media its ``media_option``, or one
+        run without an option if it runs the problem's media all the same (FDTD's per-cell
+        media)."""
+        cls = get_method(method)
+        if hasattr(cls, self.option):
+            return getattr(cls, self.option)
+        if self.option == "wall_option":
+            return None
+        pb = get_problem(self.problem)
+        try:
+            cls.check(pb, resolve_discretisation(pb))
+        except ValueError:
+            return None
+        return None, ("yee",)
+
+    def layouts(self, method: str, seeds, deltas) -> list[tuple[str, float, int]]:
+        """Beside walls the wall layouts (cut, perturbed, fitted); without walls regular and
+        perturbed."""
+        if self.option == "wall_option":
+            return wall_layouts(method, seeds, deltas)
+        out = [("regular", 0.0, 0)]
+        if "perturbed" in get_method(method).layouts:
+            out += [("perturbed", d, s) for d in deltas for s in seeds]
+        return out
+
+    def label(self, row) -> str:
+        if self.option == "wall_option":
+            return wall_label(row)
+        if row.treatment == "yee":
+            return f"{row.method}, grid"
+        return f"{row.method} {row.treatment}, {layout_label(row.delta)}"
+
+
+RIGID = Setup()
+
+
+def cases(quick: bool, methods: tuple[str, ...], setup: Setup = RIGID) -> list[CaseSpec]:
     """Every method x treatment x layout at each level of its family, to the last output
     time; the D/20 regular and fitted cases to every output time, keeping p' maps; a check
     block at C 0.1."""
-    q = QUICK if quick else dict(levels=LEVELS, figure_dx=FIGURE_DX, seeds=SEEDS, deltas=DELTAS)
+    q = QUICK if quick else dict(levels=setup.levels, figure_dx=FIGURE_DX, seeds=setup.seeds,
+                                 deltas=setup.deltas)
     # the maps need every output time; the other cases only the last (each time's exact
     # field costs a table of seconds)
-    every = get_problem("cylinder").output_times
+    every = get_problem(setup.problem).output_times
     out = []
     for m in methods:
         cls = get_method(m)
-        if not hasattr(cls, "wall_option"):
-            continue  # a method without walls has no place in this study
-        option, treatments = cls.wall_option
+        choices = setup.choices(m)
+        if choices is None:
+            continue  # a method without walls (media) has no place in this study
+        option, treatments = choices
         levels = q["levels"][cls.family]
         for tr in treatments:
+            opt = {option: tr} if option else {}
             for dx in levels:
-                for lay, d, s in wall_layouts(m, q["seeds"], q["deltas"]):
+                for lay, d, s in setup.layouts(m, q["seeds"], q["deltas"]):
                     keep = dx == q["figure_dx"] and lay != "perturbed"
-                    out.append(CaseSpec("cylinder", m, {"dx": dx, "layout": lay, "delta": d,
-                                                        "seed": s, option: tr,
-                                                        "cfl": CFL[cls.family]},
+                    out.append(CaseSpec(setup.problem, m, {"dx": dx, "layout": lay, "delta": d,
+                                                           "seed": s, **opt,
+                                                           "cfl": CFL[cls.family]},
                                         times=every if keep else every[-1:],
                                         tags={"treatment": tr, "block": "dx"},
                                         capture="pressure_grid" if keep else ""))
-            out.append(CaseSpec("cylinder", m, {"dx": q["figure_dx"], "layout": "regular",
-                                                option: tr, "cfl": CHECK_CFL},
-                                times=every[-1:], tags={"treatment": tr, "block": "cfl"}))
+            if setup.check_cfl is not None:
+                out.append(CaseSpec(setup.problem, m, {"dx": q["figure_dx"],
+                                                       "layout": "regular", **opt,
+                                                       "cfl": setup.check_cfl},
+                                    times=every[-1:], tags={"treatment": tr, "block": "cfl"}))
     return out
 
 
-def summarise(rows: pd.DataFrame) -> pd.DataFrame:
+def summarise(rows: pd.DataFrame, setup: Setup = RIGID) -> pd.DataFrame:
     """Mean (and sample std) over seeds per method x treatment x layout x dx x C x output time
     of the probe errors [E44], eps_pre, energy and wall seconds; failed seeds are counted."""
     keys = ["block", "method", "treatment", "layout", "delta", "dx", "cfl", "t"]
@@ -89,7 +154,7 @@ def summarise(rows: pd.DataFrame) -> pd.DataFrame:
                 probe_rms_B=("probe_rms_B", "mean"), probe_rms_C=("probe_rms_C", "mean"),
                 eps_pre=("eps_pre", "mean"), energy_rel=("energy_rel", "mean"),
                 wall_s=("wall_s", "mean"), n_points=("n_points", "mean")).reset_index()
-    out.insert(4, "label", [wall_label(x) for x in out.itertuples()])
+    out.insert(4, "label", [setup.label(x) for x in out.itertuples()])
     return out
 
 
@@ -125,21 +190,17 @@ def exact_probes(problem) -> pd.DataFrame:
                          **{name: p[k] for k, name in enumerate(problem.probes)}})
 
 
-def _problem(data: StudyData):
-    """The study's problem: the cases run the defaults."""
-    return get_problem("cylinder")
-
-
-def report(data: StudyData) -> list[str]:
-    problem = _problem(data)
+def report(data: StudyData, setup: Setup = RIGID) -> list[str]:
+    problem = get_problem(setup.problem)  # the cases run its defaults
+    name, what = setup.title, setup.what
     files = []
     ex = exact_probes(problem)
     files += write_table(data.out, "exact_probes", ex, markdown(
         ["c0 t", "t (s)"] + list(problem.probes),
         [[f"{x.c0_t:g}", f"{x.t:.6g}"] + [f"{getattr(x, k):.12e}" for k in problem.probes]
-         for x in ex.itertuples()]) + "\nThe exact p' [E38]-[E40] at the probes (r = 5 m at 90, "
-        "135, 180 degrees), amplitude 1 Pa.\n", "cylinder: exact probe histories")
-    s = summarise(data.rows)
+         for x in ex.itertuples()]) + f"\nThe exact p' {setup.exact_eqs} at the probes (r = 5 m "
+        "at 90, 135, 180 degrees), amplitude 1 Pa.\n", f"{name}: exact probe histories")
+    s = summarise(data.rows, setup)
     last = s[s.t == s.t.max()]
     main = last[last.block == "dx"]
     lines = [[x.label, f"{x.dx:g}", f"{x.cfl:g}",
@@ -149,8 +210,8 @@ def report(data: StudyData) -> list[str]:
               fmt_e(x.probe_rms_C, 2), fmt_e(x.eps_pre, 3),
               "" if pd.isna(x.energy_rel) else f"{x.energy_rel:.5f}", f"{x.wall_s:.3g}",
               int(x.n_points)] for x in main.itertuples()]
-    files += write_table(data.out, "cylinder", s, markdown(
-        ["method treatment, layout", "dx", "C", "probe RMS", "probe max", "A", "B", "C rms",
+    files += write_table(data.out, name, s, markdown(
+        [f"method {what}, layout", "dx", "C", "probe RMS", "probe max", "A", "B", "C rms",
          "eps_pre", "E/E0", "wall s", "points"], lines)
         + f"\nProbe errors [E44] over 6 <= c0 t <= 10 (RMS and max of each history over the "
         "exact history's peak; probe RMS and max: the largest over A, B, C), mean over seeds; "
@@ -158,36 +219,38 @@ def report(data: StudyData) -> list[str]:
         "fluid's energy over its initial value; wall s: the solver's wall-clock seconds (set-up, "
         "neighbour search, stepping, probe sampling; not the error evaluation), cases run two "
         "at a time, each code path run once untimed first in its process.\n",
-        "cylinder: probe and field errors by method, wall treatment, layout and dx")
+        f"{name}: probe and field errors by method, "
+        f"{'wall treatment' if what == 'treatment' else what}, layout and dx")
     o = orders(s)
     files += write_table(data.out, "orders", o, markdown(
-        ["method treatment, layout", "order (probe RMS)", "order (eps_pre)", "levels", "dx range"],
+        [f"method {what}, layout", "order (probe RMS)", "order (eps_pre)", "levels",
+         "dx range"],
         [[x.label, f"{x.order_probe_rms:.2f}", f"{x.order_eps_pre:.2f}", x.n_levels,
           f"{x.dx_min:g}-{x.dx_max:g}"] for x in o.itertuples()])
         + "\nLeast-squares slopes of log error against log dx (mean over seeds per level).\n",
-        "cylinder: observed orders")
+        f"{name}: observed orders")
     c = cost_to_reach(s)
     cols = [k for k in c.columns if k.startswith("wall_s_to_")]
     ranked = c.sort_values(cols[0], na_position="last")
 
     files += write_table(data.out, "cost", ranked, markdown(
-        ["method treatment, layout"] + [f"wall s to probe RMS {k[10:]}" for k in cols],
+        [f"method {what}, layout"] + [f"wall s to probe RMS {k[10:]}" for k in cols],
         [[x["label"]] + [cost_cell(x, k) for k in cols] for x in ranked.to_dict("records")])
         + "\nWall seconds to c0 t = 10 interpolated log-log between the two levels that bracket "
         "the target probe error (never extrapolated; <=: the coarsest level already reaches it), "
-        "cases run two at a time.\n", "cylinder: the accuracy-cost plane, seconds to reach a "
+        "cases run two at a time.\n", f"{name}: the accuracy-cost plane, seconds to reach a "
         "given probe error")
     chk = _courant_check(last)
     if len(chk):
         files += write_table(data.out, "courant", chk, markdown(
-            ["method treatment", "dx", "C", "probe RMS", "eps_pre", "wall s"],
+            [f"method {what}", "dx", "C", "probe RMS", "eps_pre", "wall s"],
             [[f"{x.method} {x.treatment}", f"{x.dx:g}", f"{x.cfl:g}", fmt_e(x.probe_rms, 3),
               fmt_e(x.eps_pre, 3), f"{x.wall_s:.3g}"] for x in chk.itertuples()])
             + "\nThe regular (cut / grid) case of each method at the study's Courant number and "
-            f"at C {CHECK_CFL:g}.\n", "cylinder: what each method's Courant number costs")
-    files += _figures(main, data.out)
-    files += _workshop_figure(data, problem)
-    files += _maps(data, problem)
+            f"at C {setup.check_cfl:g}.\n", f"{name}: what each method's Courant number costs")
+    files += _figures(main, data.out, name)
+    files += _workshop_figure(data, problem, setup)
+    files += _maps(data, problem, setup)
     return files
 
 
@@ -201,22 +264,23 @@ def _courant_check(last: pd.DataFrame) -> pd.DataFrame:
     return pd.concat([ref[keys], chk[keys]]).sort_values(["method", "treatment", "cfl"])
 
 
-def _figures(main: pd.DataFrame, out) -> list[str]:
+def _figures(main: pd.DataFrame, out, title: str = "cylinder") -> list[str]:
     plt = style.pyplot()
     files = []
-    for x_col, name, xlabel in (("dx", "cylinder_error_dx", "dx (m)"),
-                                ("wall_s", "cylinder_accuracy_cost", "wall-clock seconds")):
+    for x_col, name, xlabel in (("dx", f"{title}_error_dx", "dx (m)"),
+                                ("wall_s", f"{title}_accuracy_cost", "wall-clock seconds")):
         fig, ax = plt.subplots(figsize=(7.5, 5.2))
         for (label, m, d, lay), g in main.groupby(["label", "method", "delta", "layout"],
                                                   sort=False):
             g = g.sort_values("dx")
-            mk = {"mirror": "o", "dummy": "s", "staircase": "^", "conformal": "v"}.get(
-                g.treatment.iloc[0], "x")
+            mk = {"mirror": "o", "dummy": "s", "staircase": "^", "conformal": "v",
+                  "standard": "o", "number-density": "s", "divergence": "^",
+                  "consistent": "D"}.get(g.treatment.iloc[0], "x")
             ax.loglog(g[x_col], g[METRIC], ":" if lay == "fitted" else dash(d),
                       color=line_styles(m).get("color"), marker=mk, ms=4, label=label)
         ax.set_xlabel(xlabel)
         ax.set_ylabel("probe error (RMS over 6 <= c0 t <= 10, / peak)")
-        ax.set_title("cylinder: " + ("probe error against dx" if x_col == "dx"
+        ax.set_title(f"{title}: " + ("probe error against dx" if x_col == "dx"
                                      else "probe error against cost"))
         if x_col == "wall_s":
             for tgt in TARGETS:
@@ -226,7 +290,7 @@ def _figures(main: pd.DataFrame, out) -> list[str]:
     return files
 
 
-def _kept(data: StudyData, dx: float) -> list[tuple[str, dict]]:
+def _kept(data: StudyData, dx: float, setup: Setup = RIGID) -> list[tuple[str, dict]]:
     """(label, arrays) of the stored regular and fitted cases at dx, in case order."""
     r = data.rows
     keep = r[(r.status == "done") & (r.block == "dx") & np.isclose(r.dx, dx)
@@ -234,7 +298,7 @@ def _kept(data: StudyData, dx: float) -> list[tuple[str, dict]]:
     out = []
     for x in keep.itertuples():
         if data.store.npz_path(x.case).exists():
-            out.append((wall_label(x), data.store.arrays(x.case)))
+            out.append((setup.label(x), data.store.arrays(x.case)))
     return out
 
 
@@ -242,9 +306,9 @@ def _figure_dx(data: StudyData) -> float:
     return QUICK["figure_dx"] if data.quick else FIGURE_DX
 
 
-def _workshop_figure(data: StudyData, problem) -> list[str]:
+def _workshop_figure(data: StudyData, problem, setup: Setup = RIGID) -> list[str]:
     """The workshop's figure: p' against c0 t at A, B, C, every method at D/20."""
-    kept = _kept(data, _figure_dx(data))
+    kept = _kept(data, _figure_dx(data), setup)
     if not kept:
         return []
     plt = style.pyplot()
@@ -258,7 +322,7 @@ def _workshop_figure(data: StudyData, problem) -> list[str]:
         ax.plot(c0 * t, exact[k], "k-", lw=2.0, alpha=0.5, label="exact")
         for label, a in kept:
             m = label.split()[0]
-            ls = ":" if "fitted" in label else ("--" if "mirror" in label or "staircase" in label
+            ls = ":" if "fitted" in label else ("--" if any(w in label for w in setup.dashed)
                                                 else "-")
             ax.plot(c0 * a["probe_t"], a["probe_p"][k], ls, lw=0.9,
                     color=line_styles(m).get("color"), label=label)
@@ -267,14 +331,15 @@ def _workshop_figure(data: StudyData, problem) -> list[str]:
                      f"{math.degrees(math.atan2(xy[k, 1], xy[k, 0])):.0f} degrees", fontsize=9)
     axes[-1, 0].set_xlabel("c0 t (m)")
     axes[0, 0].legend(fontsize=6, ncol=3)
-    fig.suptitle(f"cylinder: pressure histories at dx = {_figure_dx(data):g} m "
+    fig.suptitle(f"{setup.title}: pressure histories at dx = {_figure_dx(data):g} m "
                  f"(D/{1 / _figure_dx(data):.0f})")
-    return [p.name for p in style.save(fig, data.out / "cylinder_probes", ("png", "svg"))]
+    return [p.name for p in style.save(fig, data.out / f"{setup.title}_probes",
+                                       ("png", "svg"))]
 
 
-def _maps(data: StudyData, problem) -> list[str]:
+def _maps(data: StudyData, problem, setup: Setup = RIGID) -> list[str]:
     """p' at c0 t = 6, 8, 10 of each method and treatment at D/20 (cut lattice / grid)."""
-    kept = [(lab, a) for lab, a in _kept(data, _figure_dx(data)) if "fitted" not in lab]
+    kept = [(lab, a) for lab, a in _kept(data, _figure_dx(data), setup) if "fitted" not in lab]
     if not kept:
         return []
     plt = style.pyplot()
@@ -293,8 +358,8 @@ def _maps(data: StudyData, problem) -> list[str]:
             ax.set_title(f"{label}, c0 t = {c0 * a[f't_{i}'][0]:.3g}", fontsize=7)
             ax.set_xticks([])
             ax.set_yticks([])
-    fig.suptitle("cylinder: p' (Pa; colour scale +-0.1)")
-    return [p.name for p in style.save(fig, data.out / "cylinder_maps", ("png",))]
+    fig.suptitle(f"{setup.title}: p' (Pa; colour scale +-0.1)")
+    return [p.name for p in style.save(fig, data.out / f"{setup.title}_maps", ("png",))]
 
 
 STUDY = Study("cylinder", "the CAA workshop's pulse scattered by a rigid cylinder: methods x wall "
