@@ -23,10 +23,18 @@ from ..output.tables import fmt_e, layout_label, markdown, write_table
 from ..study.spec import CaseSpec, Study, StudyData
 from .common import cost_cell, dash, line_styles, seconds_to_reach, solver_seconds
 
-PROBLEMS = {("moderate", 0.0): (0.24, 0.12, 0.06, 0.03), ("moderate", 30.0): (0.24, 0.12, 0.06, 0.03),
-            ("air-water", 0.0): (0.24, 0.12, 0.06), ("air-water", 30.0): (0.24, 0.12, 0.06)}
+#: (contrast, interface angle phi, incidence) -> levels; oblique incidence (20 degrees, below
+#: the moderate contrast's critical angle 41.8; beyond air-water's 13.4) on the aligned interface
+PROBLEMS = {("moderate", 0.0, 0.0): (0.24, 0.12, 0.06, 0.03),
+            ("moderate", 30.0, 0.0): (0.24, 0.12, 0.06, 0.03),
+            ("moderate", 0.0, 20.0): (0.24, 0.12, 0.06, 0.03),
+            ("air-water", 0.0, 0.0): (0.24, 0.12, 0.06), ("air-water", 30.0, 0.0): (0.24, 0.12, 0.06)}
+#: the problems' grouping columns
+G = ["contrast", "phi", "incidence"]
 #: the grid's extra levels (cheap: its orders and the cost plane below the particles' reach)
 GRID_FINER = {"moderate": (0.015, 0.0075), "air-water": (0.03, 0.015)}
+#: seeds of the perturbed layouts; the finest particle level of each problem runs seed 0 only
+#: (it costs as much as all the coarser levels and seeds together)
 SEEDS = (0, 1, 2)
 DELTAS = (0.05, 0.10)
 #: as the cylinder study: each family at its own Courant number (of the faster medium) ...
@@ -38,7 +46,8 @@ STRESS_CFL = {("air-water", "particle"): 0.1}
 #: the stability block: particle methods x forms x Courant numbers, both contrasts, phi 0
 STABILITY = dict(dx=0.24, cfl=(0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.6))
 PROFILE_DX = 0.06
-QUICK = dict(problems={("moderate", 0.0): (0.48, 0.32), ("air-water", 30.0): (0.48,)},
+QUICK = dict(problems={("moderate", 0.0, 0.0): (0.48, 0.32), ("air-water", 30.0, 0.0): (0.48,),
+                       ("moderate", 0.0, 20.0): (0.48,)},
              seeds=(0,), deltas=(0.10,), stability=dict(dx=0.48, cfl=(0.05, 0.3)), finer={})
 TARGETS = (1e-2, 3e-3)
 
@@ -57,26 +66,27 @@ def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
     q = QUICK if quick else dict(problems=PROBLEMS, seeds=SEEDS, deltas=DELTAS,
                                  stability=STABILITY, finer=GRID_FINER)
     out = []
-    for (contrast, phi), levels in q["problems"].items():
-        params = {"contrast": contrast, "phi": phi}
+    for (contrast, phi, inc), levels in q["problems"].items():
+        params = {"contrast": contrast, "phi": phi, "incidence": inc}
         pb = get_problem("interface", **params)
         for m in methods:
             if not _runs(m, pb):
                 continue  # a method without material regions
             cls = get_method(m)
             cfl = STRESS_CFL.get((contrast, cls.family), CFL[cls.family])
-            lays = [("regular", 0.0, 0)]
-            if "perturbed" in cls.layouts:
-                lays += [("perturbed", d, s) for d in q["deltas"] for s in q["seeds"]]
             finer = q["finer"].get(contrast, ()) if cls.family == "grid" else ()
             for disc, form in _forms(cls):
                 for dx in levels + finer:
+                    seeds = q["seeds"] if dx != levels[-1] else q["seeds"][:1]
+                    lays = [("regular", 0.0, 0)]
+                    if "perturbed" in cls.layouts:
+                        lays += [("perturbed", d, s) for d in q["deltas"] for s in seeds]
                     for lay, d, s in lays:
                         out.append(_case(params, m, form, "dx", dict(
                             disc, dx=dx, layout=lay, delta=d, seed=s, cfl=cfl)))
     st = q["stability"]
     for contrast in ("moderate", "air-water"):
-        params = {"contrast": contrast, "phi": 0.0}
+        params = {"contrast": contrast, "phi": 0.0, "incidence": 0.0}
         pb = get_problem("interface", **params)
         for m in methods:
             cls = get_method(m)
@@ -117,7 +127,7 @@ def measured(data: StudyData) -> pd.DataFrame:
         if not data.store.npz_path(x.case).exists():
             continue
         a = data.store.arrays(x.case)
-        pb = get_problem("interface", contrast=x.contrast, phi=x.phi)
+        pb = get_problem("interface", contrast=x.contrast, phi=x.phi, incidence=x.incidence)
         i = int(np.argmin([abs(a[f"t_{k}"][0] - x.t_actual) for k in range(len(pb.output_times))]))
         pk = a[f"peaks_{i}"]
         out.append(dict(case=x.case, t=x.t, R=pk[0, 0] / pb.A, R_sampled=pk[1, 0] / pb.A,
@@ -140,7 +150,7 @@ def summarise(data: StudyData) -> pd.DataFrame:
             r[c] = np.nan
     r["R_rel"] = r.R / r.R_exact - 1
     r["T_rel"] = r["T"] / r.T_exact - 1
-    keys = ["contrast", "phi", "method", "form", "layout", "delta", "dx", "t"]
+    keys = G + ["method", "form", "layout", "delta", "dx", "t"]
     g = r.groupby(keys, sort=False)
     out = g.agg(n_seeds=("seed", "size"), n_failed=("eps_pre", lambda s: int(s.isna().sum())),
                 eps_pre=("eps_pre", "mean"),
@@ -153,16 +163,16 @@ def summarise(data: StudyData) -> pd.DataFrame:
                 wall_s=("wall_s", "mean"), n_points=("n_points", "mean"),
                 error=("error", lambda s: next((e for e in s if isinstance(e, str) and e), ""))
                 ).reset_index()
-    out.insert(4, "label", [_label(x) for x in out.itertuples()])
+    out.insert(5, "label", [_label(x) for x in out.itertuples()])
     return out
 
 
 def orders(s: pd.DataFrame) -> pd.DataFrame:
     out = []
-    last = s[s.t == s.groupby(["contrast", "phi"]).t.transform("max")]
-    for (c, phi, label), g in last.groupby(["contrast", "phi", "label"], sort=False):
+    last = s[s.t == s.groupby(G).t.transform("max")]
+    for (c, phi, inc, label), g in last.groupby(G + ["label"], sort=False):
         g = g.dropna(subset=["eps_pre"]).sort_values("dx")
-        out.append(dict(contrast=c, phi=phi, label=label, n_levels=len(g),
+        out.append(dict(contrast=c, phi=phi, incidence=inc, label=label, n_levels=len(g),
                         order=loglog_slope(g.dx, g.eps_pre) if len(g) > 1 else math.nan,
                         dx_min=g.dx.min() if len(g) else math.nan,
                         dx_max=g.dx.max() if len(g) else math.nan))
@@ -172,10 +182,11 @@ def orders(s: pd.DataFrame) -> pd.DataFrame:
 def cost_to_reach(s: pd.DataFrame, targets=TARGETS) -> pd.DataFrame:
     """Seconds to reach each target eps_pre at the last output time, and to get R and T both
     within 1 % (the coarsest level from which every finer one is within 1 %)."""
-    last = s[s.t == s.groupby(["contrast", "phi"]).t.transform("max")]
+    last = s[s.t == s.groupby(G).t.transform("max")]
     out = []
-    for (c, phi, label), g in last.groupby(["contrast", "phi", "label"], sort=False):
-        row = dict(contrast=c, phi=phi, label=label, **seconds_to_reach(g, "eps_pre", targets))
+    for (c, phi, inc, label), g in last.groupby(G + ["label"], sort=False):
+        row = dict(contrast=c, phi=phi, incidence=inc, label=label,
+                   **seconds_to_reach(g, "eps_pre", targets))
         g = g.sort_values("dx")
         ok = (g.R_rel.abs() <= 0.01) & (g.T_rel.abs() <= 0.01)
         # the coarsest dx from which every finer level keeps R and T within 1 %
@@ -189,7 +200,7 @@ def cost_to_reach(s: pd.DataFrame, targets=TARGETS) -> pd.DataFrame:
 def report(data: StudyData) -> list[str]:
     s = summarise(data)
     files = []
-    lines = [[x.contrast, f"{x.phi:g}", x.label, f"{x.dx:g}", f"{x.t:g}",
+    lines = [[x.contrast, f"{x.phi:g}", f"{x.incidence:g}", x.label, f"{x.dx:g}", f"{x.t:g}",
               fmt_e(x.eps_pre, 3) + (f" ± {fmt_e(x.eps_pre_std, 1)} (n={x.n_seeds - x.n_failed})"
                                      if x.n_seeds > 1 else ""),
               f"{x.R:.4f} ({100 * x.R_rel:+.2f} %)", f"{x.T:.4f} ({100 * x.T_rel:+.2f} %)",
@@ -197,20 +208,23 @@ def report(data: StudyData) -> list[str]:
               "" if pd.isna(x.energy_rel) else f"{x.energy_rel:.4f}", f"{x.wall_s:.3g}",
               x.error[:60]] for x in s.itertuples()]
     files += write_table(data.out, "media", s, markdown(
-        ["contrast", "phi", "method form, layout", "dx", "t (s)", "eps_pre", "R (vs exact)",
-         "T (vs exact)", "R arrival (s)", "T arrival (s)", "interface error", "E/E0", "wall s",
+        ["contrast", "phi", "incidence", "method form, layout", "dx", "t (s)", "eps_pre",
+         "R (vs exact)", "T (vs exact)", "R arrival (s)", "T arrival (s)", "interface error", "E/E0", "wall s",
          "failure"], lines)
-        + "\neps_pre [E24] over the error region [E49]; R, T: the signed peak of p' on the "
-        "medium-1 and medium-2 sides over the incident amplitude (in brackets: against the exact "
-        "R, T [E46]; meaningful at the second output time, when the pulses are apart); arrival: "
-        "the p'^2-weighted mean position minus the exact one at the same points, over the "
-        "side's sound speed; interface error: max |p' - p'_exact| within two smoothing lengths "
-        "(FDTD: two cells) of the interface, over A; mean over seeds.\n",
+        + "\neps_pre [E24] over the error region [E49]/[E61]; R, T: the signed peak of p' on "
+        "the medium-1 side (where the incident pulse has left) and the medium-2 side over the "
+        "incident amplitude (in brackets: against the exact R, T [E46]/[E60]; meaningful at the "
+        "second output time, when the pulses are apart); arrival: the p'^2-weighted mean "
+        "position minus the exact one at the same points, over the side's sound speed; "
+        "interface error: max |p' - p'_exact| within two smoothing lengths (FDTD: two cells) of "
+        "the interface where no exact pulse is (blank while one is), over A; mean over "
+        "seeds.\n",
         "media: two fluids, errors and the measured R and T")
     o = orders(s)
     files += write_table(data.out, "orders", o, markdown(
-        ["contrast", "phi", "method form, layout", "observed order", "levels", "dx range"],
-        [[x.contrast, f"{x.phi:g}", x.label, f"{x.order:.2f}", x.n_levels,
+        ["contrast", "phi", "incidence", "method form, layout", "observed order", "levels",
+         "dx range"],
+        [[x.contrast, f"{x.phi:g}", f"{x.incidence:g}", x.label, f"{x.order:.2f}", x.n_levels,
           f"{x.dx_min:g}-{x.dx_max:g}"] for x in o.itertuples()])
         + "\nLeast-squares slope of log eps_pre against log dx at the last output time.\n",
         "media: observed orders")
@@ -218,9 +232,11 @@ def report(data: StudyData) -> list[str]:
     cols = [k for k in c.columns if k.startswith("wall_s_to_")]
 
     files += write_table(data.out, "cost", c, markdown(
-        ["contrast", "phi", "method form, layout"] + [f"wall s to eps_pre {k[10:]}" for k in cols]
+        ["contrast", "phi", "incidence", "method form, layout"]
+        + [f"wall s to eps_pre {k[10:]}" for k in cols]
         + ["R, T within 1 % from dx", "its wall s"],
-        [[x["contrast"], f"{x['phi']:g}", x["label"]] + [cost_cell(x, k) for k in cols]
+        [[x["contrast"], f"{x['phi']:g}", f"{x['incidence']:g}", x["label"]]
+         + [cost_cell(x, k) for k in cols]
          + ["never" if pd.isna(x["dx_RT_1pc"]) else f"{x['dx_RT_1pc']:g}",
             "" if pd.isna(x["wall_s_RT_1pc"]) else f"{x['wall_s_RT_1pc']:.3g}"]
          for x in c.to_dict("records")])
@@ -230,9 +246,11 @@ def report(data: StudyData) -> list[str]:
         "media: the accuracy-cost plane")
     sp = spurious(s)
     files += write_table(data.out, "spurious", sp, markdown(
-        ["contrast", "phi", "method", "layout", "dx", "baseline form", "its interface error",
+        ["contrast", "phi", "incidence", "method", "layout", "dx", "baseline form",
+         "its interface error",
          "form", "its interface error", "ratio"],
-        [[x.contrast, f"{x.phi:g}", x.method, x.layout, f"{x.dx:g}", x.baseline,
+        [[x.contrast, f"{x.phi:g}", f"{x.incidence:g}", x.method, x.layout, f"{x.dx:g}",
+          x.baseline,
           fmt_e(x.baseline_error, 3), x.form, fmt_e(x.interface_error, 3),
           "" if pd.isna(x.ratio) else f"{x.ratio:.3g}"] for x in sp.itertuples()])
         + "\nThe spurious interface pressure: max |p' - p'_exact| within two smoothing lengths "
@@ -258,11 +276,11 @@ def report(data: StudyData) -> list[str]:
 def spurious(s: pd.DataFrame) -> pd.DataFrame:
     """Per method with several media forms: each form's interface error at the last output
     time against its baseline form's (the first of its ``media_option``), level by level."""
-    last = s[s.t == s.groupby(["contrast", "phi"]).t.transform("max")].copy()
+    last = s[s.t == s.groupby(G).t.transform("max")].copy()
     last["layout_name"] = [layout_label(d) for d in last.delta]
     out = []
-    keys = ["contrast", "phi", "method", "layout_name", "dx"]
-    for (c, phi, m, lay, dx), g in last.groupby(keys, sort=False):
+    keys = G + ["method", "layout_name", "dx"]
+    for (c, phi, inc, m, lay, dx), g in last.groupby(keys, sort=False):
         forms = getattr(get_method(m), "media_option", (None, ()))[1]
         if len(forms) < 2:
             continue
@@ -270,10 +288,11 @@ def spurious(s: pd.DataFrame) -> pd.DataFrame:
         base = forms[0]
         for f in forms[1:]:
             if base in err and f in err:
-                out.append(dict(contrast=c, phi=phi, method=m, layout=lay, dx=dx, baseline=base,
+                out.append(dict(contrast=c, phi=phi, incidence=inc, method=m, layout=lay, dx=dx,
+                                baseline=base,
                                 baseline_error=err[base], form=f, interface_error=err[f],
                                 ratio=err[f] / err[base] if err[base] > 0 else math.nan))
-    return pd.DataFrame(out, columns=["contrast", "phi", "method", "layout", "dx", "baseline",
+    return pd.DataFrame(out, columns=G + ["method", "layout", "dx", "baseline",
                                       "baseline_error", "form", "interface_error", "ratio"])
 
 
@@ -293,21 +312,22 @@ def stability(data: StudyData) -> pd.DataFrame:
 def _figures(s: pd.DataFrame, out) -> list[str]:
     plt = style.pyplot()
     files = []
-    last = s[s.t == s.groupby(["contrast", "phi"]).t.transform("max")]
-    groups = list(last.groupby(["contrast", "phi"], sort=False))
+    last = s[s.t == s.groupby(G).t.transform("max")]
+    groups = list(last.groupby(G, sort=False))
     for name, ycols, xcol, ylabel in (
             ("media_eps_dx", ["eps_pre"], "dx", "eps_pre at the last output time"),
             ("media_accuracy_cost", ["eps_pre"], "wall_s", "eps_pre at the last output time"),
             ("media_RT_dx", ["R_rel", "T_rel"], "dx", "measured / exact - 1")):
         fig, axes = plt.subplots(1, len(groups), figsize=(5.0 * len(groups), 4.2), squeeze=False)
-        for ax, ((contrast, phi), g) in zip(axes[0], groups):
+        for ax, ((contrast, phi, inc), g) in zip(axes[0], groups):
             for (label, m, d), h in g.groupby(["label", "method", "delta"], sort=False):
                 h = h.sort_values(xcol)
                 for col, mk in zip(ycols, ("o", "s")):
                     y = h[col].abs() if col.endswith("_rel") else h[col]
                     ax.loglog(h[xcol], y, dash(d), color=line_styles(m).get("color"), marker=mk,
                               ms=3, label=f"{label}" + (f" ({col[0]})" if len(ycols) > 1 else ""))
-            ax.set_title(f"{contrast}, phi {phi:g}", fontsize=9)
+            ax.set_title(f"{contrast}, phi {phi:g}" + (f", incidence {inc:g}" if inc else ""),
+                         fontsize=9)
             ax.set_xlabel("dx (m)" if xcol == "dx" else "wall-clock seconds")
             if name == "media_RT_dx":
                 ax.axhline(0.01, color="0.6", lw=0.7, ls="--")
@@ -323,7 +343,8 @@ def _profiles(data: StudyData) -> list[str]:
     pressure in view."""
     r = data.rows[(data.rows.status == "done") & (data.rows.block == "dx")
                   & (data.rows.contrast == "moderate")
-                  & (data.rows.phi == 0.0) & (data.rows.layout == "regular")]
+                  & (data.rows.phi == 0.0) & (data.rows.incidence == 0.0)
+                  & (data.rows.layout == "regular")]
     if not len(r):
         return []
     dx = PROFILE_DX if np.isclose(r.dx, PROFILE_DX).any() else r.dx.min()

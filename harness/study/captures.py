@@ -80,8 +80,13 @@ def capture_interface(problem, disc: Discretisation, fields: dict) -> dict[str, 
     """At each output time over the error region, on the medium-1 (xi < 0) and medium-2
     (xi >= 0) sides of a planar interface (``problem.xi``, ``problem.in_medium2``): the signed
     extremum of p' and its p'^2-weighted mean position xi (computed and exact at the same
-    points), and the largest |p' - p'_exact| within two smoothing lengths of the interface;
-    and p' along xi near the line through the origin (|sigma| < dx), computed and exact."""
+    points), and the largest |p' - p'_exact| within two smoothing lengths of the interface
+    where every exact copy is below 2^-9 A (the spurious interface pressure: none of the
+    pulses is there; NaN while one is);
+    and p' along xi near the line through the origin (|sigma| < dx), computed and exact.
+    The medium-1 side keeps only the points the incident copy has left (below 2^-9 A, its
+    support's edge): the reflected pulse alone, also at oblique incidence, where the incident
+    pulse is still in medium 1 along the interface when the reflected one is clear of it."""
     out: dict[str, np.ndarray] = {}
     band = 2.0 * max(disc.h, disc.dx)
     for i, t in enumerate(sorted(fields)):
@@ -91,8 +96,11 @@ def capture_interface(problem, disc: Discretisation, fields: dict) -> dict[str, 
         e = problem.exact(x, y, s.t).p
         xi = problem.xi(x, y)
         two = problem.in_medium2(x, y)
+        quiet = 2.0**-9 * abs(problem.amplitude)
+        cp = problem.copies(x, y, s.t)
+        left = np.abs(cp["incident"]) < quiet
         rows = []
-        for side in (~two, two):
+        for side in (~two & left, two):
             for f in (p, e):
                 if side.any():
                     k = np.argmax(np.abs(f[side]))
@@ -100,7 +108,7 @@ def capture_interface(problem, disc: Discretisation, fields: dict) -> dict[str, 
                     rows.append([f[side][k], float(np.sum(w * xi[side]) / np.sum(w))])
                 else:
                     rows.append([np.nan, np.nan])
-        near = np.abs(xi) < band
+        near = (np.abs(xi) < band) & (np.max(np.abs(np.stack(list(cp.values()))), axis=0) < quiet)
         spurious = float(np.max(np.abs(p[near] - e[near]))) if near.any() else np.nan
         out[f"t_{i}"] = np.array([fields[t].t, fields[t].step])
         # rows: medium 1 computed, medium 1 exact, medium 2 computed, medium 2 exact

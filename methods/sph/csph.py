@@ -96,10 +96,10 @@ class CSPH(SPH):
     #: relative determinant ``det M / (tr M / 2)^2`` below which M_i counts as singular
     min_rel_det = 1e-3
 
-    #: across media the forms differ as sph's momentum pairs do [E52]: ``consistent``'s
-    #: gradient weighs the neighbours by volume (no force from a uniform pressure),
-    #: ``divergence``'s adjoint momentum by m_j/rho_j^2 (the standard form's weights)
-    media_option = ("correction", ("consistent", "divergence"))
+    #: across media the forms differ as sph's momentum pairs do [E52]: ``divergence``'s
+    #: adjoint momentum weighs the neighbours by m_j/rho_j^2 (the standard form's weights: the
+    #: baseline, first), ``consistent``'s gradient by volume (no force from a uniform pressure)
+    media_option = ("correction", ("divergence", "consistent"))
 
     #: line styles of the forms that studies show as schemes of their own (scheme_label)
     scheme_styles = {"cspm": {"color": "C4", "marker": "D"}}

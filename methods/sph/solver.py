@@ -108,7 +108,9 @@ class SPH(Method):
     Options = SPHOptions
     #: the option that selects how rigid walls are realised, and its choices (studies read it)
     wall_option = ("sph_wall", WALLS)
-    #: the option that selects the momentum-continuity pair across media, and its choices
+    #: the option that selects the momentum-continuity pair across media, and its choices,
+    #: the baseline (the standard weights m_j/rho_j^2) first: studies measure the others
+    #: against it
     media_option = ("momentum", MEDIA_FORMS)
     style = {"color": "C0", "marker": "o"}
     #: skin of the neighbour list in units of dx [E11]

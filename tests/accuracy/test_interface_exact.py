@@ -264,12 +264,12 @@ def test_bad_parameters_are_refused(kw, text):
         InterfacePulse(**kw)
 
 
-def test_a_method_without_media_refuses_it_clearly(capsys, tmp_path):
-    """csph does not realise per-region media: `harness run` exits 2 naming the reason, before
-    any work (sph and fdtd run it: tests/accuracy/test_media.py)."""
-    assert main(["run", "--problem", "interface", "--methods", "csph",
-                 "--out", str(tmp_path / "o")]) == 2
-    assert "does not support material regions" in capsys.readouterr().err
+def test_a_form_a_method_lacks_is_refused_clearly(capsys, tmp_path):
+    """csph has its own corrected momentum: `harness run` with sph's number-density form exits
+    2 naming the valid choice, before any work (the methods' media: tests/accuracy/test_media.py)."""
+    assert main(["run", "--problem", "interface", "--methods", "csph", "--momentum",
+                 "number-density", "--out", str(tmp_path / "o")]) == 2
+    assert "valid for csph: standard" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
 
 
