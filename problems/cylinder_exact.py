@@ -62,6 +62,33 @@ def mode_bound(alpha: float, d: float, R: float, kk: int = 800) -> np.ndarray:
     return eps * f.max(axis=1)
 
 
+def data_moments(omega: np.ndarray, alpha: float, d: float, R: float, omega_max: float,
+                 K: int) -> tuple[np.ndarray, np.ndarray, float, int]:
+    """The initial pulse's angular coefficients f_k against J_k and Y_k of omega r, each
+    (omega.size, K + 1): ``int_0^inf f_k J_k(omega r) r dr`` in closed form [E41] and
+    ``int f_k Y_k(omega r) r dr`` by composite GL in r over [d - R, d + R] (its panel width
+    and panel count the third and fourth values): what every eigenfunction expansion of this
+    pulse needs."""
+    xd = omega * d
+    Jd = np.empty((omega.size, K + 1))
+    ck.j_orders(xd, j0(xd), j1(xd), K, Jd)
+    GJ = np.exp(-omega**2 / (4 * alpha))[:, None] * Jd / (2 * alpha)
+    # Y part: frequency max(omega_max, K/(d - R)) plus the Gaussian's (2n)!^(1/2n)
+    # sqrt(2 alpha) and the ive factor's (same order)
+    lam_r = max(omega_max, K / (d - R)) + 2 * math.sqrt(2 * alpha) * math.exp(
+        gammaln(2 * GL_N + 1) / (2 * GL_N))
+    hr = gl_panel_width(2 * R, lam_r, d + R, QUAD_TOL)
+    nr = int(math.ceil(2 * R / hr))
+    rq, wq = _composite_gl(np.linspace(d - R, d + R, nr + 1))
+    kk = np.arange(K + 1)
+    frw = (np.exp(-alpha * (rq - d) ** 2)[None, :] * ive(kk[:, None], 2 * alpha * d * rq[None, :])
+           * (rq * wq)[None, :])
+    xr = omega[:, None] * rq[None, :]
+    GY = np.empty((omega.size, K + 1))
+    ck.y_moments(omega, rq, frw, j0(xr), j1(xr), y0(xr), y1(xr), K, GY)
+    return GJ, GY, hr, nr
+
+
 @dataclass(frozen=True)
 class Spectrum:
     K: int
@@ -106,24 +133,8 @@ def spectrum(radius: float, d: float, b: float, L: float, drop_y: bool = False) 
     sphi = np.empty((omega.size, K + 1))
     cphi = np.empty((omega.size, K + 1))
     ck.phases(xa, j0(xa), j1(xa), y0(xa), y1(xa), K, sphi, cphi)
-    # J part, closed form [E41]: int_0^inf f_k J_k(omega r) r dr
-    xd = omega * d
-    Jd = np.empty((omega.size, K + 1))
-    ck.j_orders(xd, j0(xd), j1(xd), K, Jd)
-    GJ = np.exp(-omega**2 / (4 * alpha))[:, None] * Jd / (2 * alpha)
-    # Y part: composite GL in r over [d - R, d + R]; frequency max(omega_max, K/(d - R)) plus
-    # the Gaussian's (2n)!^(1/2n) sqrt(2 alpha) and the ive factor's (same order)
-    lam_r = max(omega_max, K / (d - R)) + 2 * math.sqrt(2 * alpha) * math.exp(
-        gammaln(2 * GL_N + 1) / (2 * GL_N))
-    hr = gl_panel_width(2 * R, lam_r, d + R, QUAD_TOL)
-    nr = int(math.ceil(2 * R / hr))
-    rq, wq = _composite_gl(np.linspace(d - R, d + R, nr + 1))
+    GJ, GY, hr, nr = data_moments(omega, alpha, d, R, omega_max, K)
     kk = np.arange(K + 1)
-    frw = (np.exp(-alpha * (rq - d) ** 2)[None, :] * ive(kk[:, None], 2 * alpha * d * rq[None, :])
-           * (rq * wq)[None, :])
-    xr = omega[:, None] * rq[None, :]
-    GY = np.empty((omega.size, K + 1))
-    ck.y_moments(omega, rq, frw, j0(xr), j1(xr), y0(xr), y1(xr), K, GY)
     with np.errstate(invalid="ignore", over="ignore"):
         ypart = np.where(cphi == 0.0, 0.0, cphi * GY)
     if drop_y:  # psi_k -> J_k sin phi_k: a broken transform pair (sin phi = 1 too would be
@@ -144,7 +155,7 @@ def spectrum(radius: float, d: float, b: float, L: float, drop_y: bool = False) 
     bounds = dict(K0=K0, initial_tail=float(tail[K0]), mode_tail=float(Btail[K + 1]),
                   omega_panel=hw, r_panel=hr, omega_tail=math.exp(-TAIL),
                   n_omega=int(omega.size), f_on_0_a=math.exp(-alpha * (d - a) ** 2))
-    return Spectrum(K, omega, weight, sphi, cphi, G, kmax, omega_max, int(rq.size), bounds)
+    return Spectrum(K, omega, weight, sphi, cphi, G, kmax, omega_max, nr * GL_N, bounds)
 
 
 def _bessel01(r: np.ndarray, omega: np.ndarray):

@@ -20,12 +20,13 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.special import h1vp, hankel1, ive, j0, j1, jn_zeros, jnp_zeros, y0, y1
+from scipy.special import h1vp, hankel1, j0, j1, jn_zeros, jnp_zeros, y0, y1
 
 from . import cylinder_kernels as ck
 from . import fluid_cylinder_kernels as fk
-from .cylinder_exact import (GL_N, GRADE_M, GRADE_Q, G_DROP, MODE_TOL, QUAD_TOL, R_STEP, TAIL,
-                             _bessel01, _composite_gl, gl_panel_width, mode_bound, radial_table)
+from .cylinder_exact import (GRADE_M, GRADE_Q, G_DROP, MODE_TOL, QUAD_TOL, R_STEP, TAIL,
+                             _bessel01, _composite_gl, data_moments, gl_panel_width, mode_bound,
+                             radial_table)
 
 #: narrowest resonance half-width (in omega) the grid refines to; narrower ones are refused
 GAMMA_MIN = 0.02
@@ -131,21 +132,8 @@ def spectrum(radius: float, d: float, b: float, rho: float, c: float, L: float,
     fk.matching(xa, j0(xa), j1(xa), y0(xa), y1(xa), j0(ya), j1(ya), float(c), float(Z), K,
                 sphi, cc, tin, delta)
     # J part in closed form [E41], Y part by the r quadrature (as the rigid cylinder)
-    xd = omega * d
-    Jd = np.empty((omega.size, K + 1))
-    ck.j_orders(xd, j0(xd), j1(xd), K, Jd)
-    GJ = np.exp(-omega**2 / (4 * alpha))[:, None] * Jd / (2 * alpha)
-    lam_r = max(omega_max, K / (d - R)) + 2 * math.sqrt(2 * alpha) * math.exp(
-        math.lgamma(2 * GL_N + 1) / (2 * GL_N))
-    hr = gl_panel_width(2 * R, lam_r, d + R, QUAD_TOL)
-    nr = int(math.ceil(2 * R / hr))
-    rq, wq = _composite_gl(np.linspace(d - R, d + R, nr + 1))
+    GJ, GY, hr, _ = data_moments(omega, alpha, d, R, omega_max, K)
     kk = np.arange(K + 1)
-    frw = (np.exp(-alpha * (rq - d) ** 2)[None, :] * ive(kk[:, None], 2 * alpha * d * rq[None, :])
-           * (rq * wq)[None, :])
-    xr = omega[:, None] * rq[None, :]
-    GY = np.empty((omega.size, K + 1))
-    ck.y_moments(omega, rq, frw, j0(xr), j1(xr), y0(xr), y1(xr), K, GY)
     with np.errstate(invalid="ignore", over="ignore"):
         ypart = np.where(cc == 0.0, 0.0, cc * GY)
     # G_k = <f_k, psi_k>: outer part only, the inner data (< exp(-alpha (d-a)^2)) dropped [E56]

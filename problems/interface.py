@@ -412,46 +412,30 @@ class InterfacePulse(Problem):
 
     def arrival_bound(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """[E48] ([E61] for oblique incidence) lower bound of the time at which any
-        edge-generated signal reaches (x, y)."""
+        edge-generated signal reaches (x, y): [E48]'s four cases per edge, D the distance to
+        the edge's line; at oblique incidence per edge piece, D the distance to the piece (not
+        to its line) and the minima over the piece alone."""
         if self.incidence != 0.0:
-            return self._arrival_bound_pieces(x, y)
-        x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
-        c1, c2 = self.c1, self.c2
-        delta = np.maximum(-self.xi(x, y), 0.0)  # distance into medium 1
-        two = self.in_medium2(x, y)
-        k = 1.0 / c1 - 1.0 / c2
-        out = np.full(x.shape, np.inf)
-        for pa, pb in self.edges():
-            (ax, ay), (bx, by) = pa, pb
-            lx, ly = bx - ax, by - ay
-            D = np.abs((x - ax) * ly - (y - ay) * lx) / math.hypot(lx, ly)  # to the edge line
-            a1, A1, a2 = self._edge_minima(pa, pb)
-            if c2 <= c1:  # medium 2 no faster: c1 bounds every speed
-                L = min(a1, a2) + D / c1
-            else:
-                L1 = np.minimum(a1 + np.minimum(D / c1, D / c2 + k * delta),
-                                a2 + D / c2 + k * delta)
-                L2 = np.minimum(A1, a2) + D / c2
-                L = np.where(two, L2, L1)
-            out = np.minimum(out, L)
-        return out
+            return self._bound(x, y, self.edge_pieces(), self._piece_minima, True)
+        return self._bound(x, y, self.edges(), self._edge_minima, False)
 
-    def _arrival_bound_pieces(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """[E61]: [E48]'s four cases per edge piece, D the distance from x to the piece (not to
-        the edge's line) and the minima over the piece alone."""
+    def _bound(self, x, y, segments, minima, to_segment: bool) -> np.ndarray:
         x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
         c1, c2 = self.c1, self.c2
         delta = np.maximum(-self.xi(x, y), 0.0)  # distance into medium 1
         two = self.in_medium2(x, y)
         k = 1.0 / c1 - 1.0 / c2
         out = np.full(x.shape, np.inf)
-        for pa, pb in self.edge_pieces():
+        for pa, pb in segments:
             (ax, ay), (bx, by) = pa, pb
             lx, ly = bx - ax, by - ay
-            lam = np.clip(((x - ax) * lx + (y - ay) * ly) / (lx * lx + ly * ly), 0.0, 1.0)
-            D = np.hypot(x - ax - lam * lx, y - ay - lam * ly)  # to the piece
-            a1, A1, a2 = self._piece_minima(pa, pb)
-            if c2 <= c1:
+            if to_segment:
+                lam = np.clip(((x - ax) * lx + (y - ay) * ly) / (lx * lx + ly * ly), 0.0, 1.0)
+                D = np.hypot(x - ax - lam * lx, y - ay - lam * ly)
+            else:
+                D = np.abs((x - ax) * ly - (y - ay) * lx) / math.hypot(lx, ly)
+            a1, A1, a2 = minima(pa, pb)
+            if c2 <= c1:  # medium 2 no faster: c1 bounds every speed
                 L = min(a1, a2) + D / c1
             else:
                 L1 = np.minimum(a1 + np.minimum(D / c1, D / c2 + k * delta),

@@ -406,7 +406,8 @@ def test_default_incidence_is_the_normal_incidence_case(kw):
         np.testing.assert_array_equal(pb.error_region(X, Y, t), p0.error_region(X, Y, t))
     # the same formula in another operation order: equal to round-off
     np.testing.assert_allclose(pb.activation_at(x, y), pb.activation(xi), rtol=1e-14, atol=0)
-    assert np.all(pb._arrival_bound_pieces(X, Y) >= pb.arrival_bound(X, Y) - 1e-15)
+    pieces = pb._bound(X, Y, pb.edge_pieces(), pb._piece_minima, True)
+    assert np.all(pieces >= pb.arrival_bound(X, Y) - 1e-15)
 
 
 @pytest.mark.parametrize("kw, text", [

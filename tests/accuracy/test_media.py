@@ -134,3 +134,18 @@ def test_unsupported_combinations_are_refused_with_the_reason():
     assert d.cfl(1480.0) == pytest.approx(0.7)
     with pytest.raises(ValueError, match="unstable at Courant"):
         get_method("fdtd").check(aw, resolve_discretisation(aw, dx=0.12, dt=0.12 * 0.75 / 1480.0))
+
+
+@pytest.mark.parametrize("method, form", [("sph", "number-density"), ("sph", "standard"),
+                                          ("csph", "consistent")])
+def test_no_particle_changes_medium_during_a_run(method, form):
+    """The interface stays where it is: after the pulse has crossed it (the last output
+    time), every particle still lies in the medium it carries. Acoustic displacements are
+    |u| t ~ A/(rho c) t ~ 1e-5 m here, far below dx."""
+    pb = InterfacePulse(phi=30.0)
+    cls = get_method(method)
+    m = cls(pb, resolve_discretisation(pb, dx=0.12, cfl=0.3, layout="perturbed", delta=0.1,
+                                       **{cls.media_option[0]: form}))
+    m.advance_to(pb.output_times[-1])
+    rho0, c0 = pb.geometry.medium_at(m.x, m.y, pb.medium)
+    assert np.array_equal(rho0, m.media.rho0) and np.array_equal(c0, m.media.c0)
