@@ -20,6 +20,8 @@ import sys
 from collections import defaultdict
 from pathlib import Path
 
+import numpy as np
+
 from ..output.records import write_json
 from .keys import case_key
 from .runner import _identity, spec_code_version
@@ -81,7 +83,10 @@ def verify(store: CaseStore, records: list[dict], per_group: int) -> int:
         diffs = compare_rows(rec["rows"], fresh["rows"])
         if rec.get("arrays") and arrays is not None:
             old = store.arrays(rec["key"])
-            diffs += [f"array {k} differs" for k in old if not (old[k] == arrays[k]).all()]
+            # NaN where a capture has nothing to measure (e.g. no quiet interface band) is
+            # the same result: compare it as equal
+            diffs += [f"array {k} differs" for k in old
+                      if not np.array_equal(old[k], arrays[k], equal_nan=old[k].dtype.kind == "f")]
         s = canon["disc"]
         print(f"verify {rec['key']} {canon['problem']} {canon['method']} "
               f"{s.get('correction', '')} {s['layout']} delta {s['delta']} dx {s['dx']}: "
