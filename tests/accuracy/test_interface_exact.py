@@ -181,27 +181,27 @@ def _activation_brute(pb, qx, qy, dt=5e-6):
     return np.maximum(first - dt, 0.0)
 
 
-@pytest.mark.parametrize("kw", CASES + [dict(c2=250.0), dict(rho2=1.0, c2=340.0)])
-def test_error_region_is_out_of_reach_of_the_edges(kw):
-    """Brute force: edge points q every 10 cm, their activation a(q) from a time grid, the
-    exact first-arrival time tau(q, x) from _fastest; every sampled point x on the border of
-    the region (where the bound binds) has a(q) + tau(q, x) > t - 10 cm/c (the edge sampling's
-    Lipschitz slack, c the slower speed) for all q. The region is non-empty at both output times and, at normal
-    lattice-aligned incidence, holds the reflected and transmitted peaks at t2."""
-    pb = InterfacePulse(**kw)
-    d = pb.domain
+
+def _edge_points(pb) -> tuple[np.ndarray, np.ndarray]:
+    """Points every 10 cm along the domain's edges."""
     qx, qy = [], []
     for (ax, ay), (bx, by) in pb.edges():
         n = int(math.ceil(math.hypot(bx - ax, by - ay) / 0.1)) + 1
         s = np.linspace(0, 1, n)
         qx.append(ax + s * (bx - ax))
         qy.append(ay + s * (by - ay))
-    qx, qy = np.concatenate(qx), np.concatenate(qy)
-    a = _activation_brute(pb, qx, qy)
-    np.testing.assert_array_less(pb.activation(pb.xi(qx, qy)) - 1e-12, a + 5.1e-6)
-    xs = np.arange(d.xmin, d.xmax + 1e-9, 0.1)
-    ys = np.arange(d.ymin, d.ymax + 1e-9, 0.1)
-    X, Y = np.meshgrid(xs, ys)
+    return np.concatenate(qx), np.concatenate(qy)
+
+
+def _border_margins(pb, qx, qy, a):
+    """At each output time, 150 sampled points on the border of the error region (a 10 cm
+    grid): every edge point's activation a plus its first-arrival time must exceed t less the
+    edge sampling's Lipschitz slack (10 cm over the slower speed). Returns the smallest margins,
+    the grid X, Y and the slack."""
+    d = pb.domain
+    X, Y = np.meshgrid(np.arange(d.xmin, d.xmax + 1e-9, 0.1), np.arange(d.ymin, d.ymax + 1e-9, 0.1))
+    slack = 0.1 / min(pb.c1, pb.c2)
+    worst = []
     for t in pb.output_times:
         m = pb.error_region(X, Y, t)
         assert m.sum() > 200, t
@@ -213,7 +213,22 @@ def test_error_region_is_out_of_reach_of_the_edges(kw):
         bx, by = bx[sel], by[sel]
         tau = _fastest(pb, qx[None, :], qy[None, :], bx[:, None], by[:, None])
         reach = a[None, :] + tau
-        assert np.all(reach > t - 0.1 / min(pb.c1, pb.c2)), (t, np.min(reach))
+        worst.append(float(np.min(reach) - t))
+        assert np.all(reach > t - slack), (t, np.min(reach))
+    return worst, X, Y, slack
+
+@pytest.mark.parametrize("kw", CASES + [dict(c2=250.0), dict(rho2=1.0, c2=340.0)])
+def test_error_region_is_out_of_reach_of_the_edges(kw):
+    """Brute force: edge points q every 10 cm, their activation a(q) from a time grid, the
+    exact first-arrival time tau(q, x) from _fastest; every sampled point x on the border of
+    the region (where the bound binds) has a(q) + tau(q, x) > t - 10 cm/c (the edge sampling's
+    Lipschitz slack, c the slower speed) for all q. The region is non-empty at both output times and, at normal
+    lattice-aligned incidence, holds the reflected and transmitted peaks at t2."""
+    pb = InterfacePulse(**kw)
+    qx, qy = _edge_points(pb)
+    a = _activation_brute(pb, qx, qy)
+    np.testing.assert_array_less(pb.activation(pb.xi(qx, qy)) - 1e-12, a + 5.1e-6)
+    _, X, Y, _ = _border_margins(pb, qx, qy, a)
     if pb.phi == 0.0 and pb.contrast == "moderate" and pb.c2 > pb.c1:
         t = pb.output_times[-1]
         shift = pb.c1 * t - pb.d0
@@ -349,7 +364,6 @@ def test_oblique_snell_and_coefficients(kw):
     assert k["reflected"][0] * nx + k["reflected"][1] * ny == pytest.approx(-ci, rel=1e-15)
     # a point in each medium, on each copy's centre line at t2, away from the other copies
     t = pb.output_times[-1]
-    s = pb.c1 * t - pb.d0
     for name, Z, amp, sgn in (("reflected", pb.Z1, pb.R, -1), ("transmitted", pb.Z2, pb.T, 1)):
         (px, py) = pb.peak_points()[1]
         j = 0 if name == "reflected" else 1
@@ -457,36 +471,13 @@ def test_oblique_error_region_is_out_of_reach_of_the_edges(kw):
     reflected and transmitted centres, +-b along their k and +-2 b along their fronts."""
     pb = InterfacePulse(**kw)
     d = pb.domain
-    qx, qy = [], []
-    for (ax, ay), (bx, by) in pb.edges():
-        n = int(math.ceil(math.hypot(bx - ax, by - ay) / 0.1)) + 1
-        s = np.linspace(0, 1, n)
-        qx.append(ax + s * (bx - ax))
-        qy.append(ay + s * (by - ay))
-    qx, qy = np.concatenate(qx), np.concatenate(qy)
+    qx, qy = _edge_points(pb)
     a = _activation_brute_oblique(pb, qx, qy)
     act = pb.activation_at(qx, qy)
     fin = np.isfinite(a)
     assert np.all(act[~fin] > pb.output_times[-1])  # the grid stops at t2
     assert np.all(act[fin] <= a[fin] + 5.1e-6) and np.all(act[fin] >= a[fin] - 1e-12)
-    xs = np.arange(d.xmin, d.xmax + 1e-9, 0.1)
-    ys = np.arange(d.ymin, d.ymax + 1e-9, 0.1)
-    X, Y = np.meshgrid(xs, ys)
-    slack = 0.1 / min(pb.c1, pb.c2)
-    worst = []
-    for t in pb.output_times:
-        m = pb.error_region(X, Y, t)
-        assert m.sum() > 200, t
-        inner = m.copy()
-        inner[1:-1, 1:-1] &= m[:-2, 1:-1] & m[2:, 1:-1] & m[1:-1, :-2] & m[1:-1, 2:]
-        border = m & ~inner
-        bx, by = X[border], Y[border]
-        sel = np.random.default_rng(1).choice(bx.size, min(bx.size, 150), replace=False)
-        bx, by = bx[sel], by[sel]
-        tau = _fastest(pb, qx[None, :], qy[None, :], bx[:, None], by[:, None])
-        reach = a[None, :] + tau
-        worst.append(float(np.min(reach) - t))
-        assert np.all(reach > t - slack), (t, np.min(reach))
+    worst, X, Y, slack = _border_margins(pb, qx, qy, a)
     k = pb.directions
     nx, ny = pb.normal
     ci, _, ct, _ = pb.angles
