@@ -184,8 +184,38 @@ def _grid_table(radius: float, d: float, b: float, L: float, tau: float,
     return radial_table(spec, radius + R_STEP * np.arange(n + 1), tau)
 
 
+def outer_history(spec, r: np.ndarray, th: np.ndarray, taus: np.ndarray) -> np.ndarray:
+    """p at exterior points (r, th) for many times -> (n, m) from a spectrum with outer
+    coefficients ``sphi``, ``cphi`` [E40]: the omega-integrand without cos(omega tau) per
+    point, then one matrix product."""
+    k = np.arange(spec.K + 1)
+    eps = np.where(k == 0, 1.0, 2.0)
+    ro = np.ascontiguousarray(r)
+    coef = np.ascontiguousarray(eps * np.cos(np.outer(th, k)))
+    gw = np.ascontiguousarray((spec.weight * spec.omega)[:, None] * spec.G)
+    H = np.empty((ro.size, spec.omega.size))
+    ck.history_weights(ro, coef, spec.omega, gw, spec.sphi, spec.cphi, spec.kmax,
+                       *_bessel01(ro, spec.omega), spec.K, H)
+    return H @ np.cos(np.outer(spec.omega, taus))
+
+
+class GaussianScales:
+    """The pulse's scales for a solution with a width ``b``."""
+
+    b: float
+
+    @property
+    def alpha(self) -> float:
+        return math.log(2.0) / self.b**2
+
+    @property
+    def support(self) -> float:
+        """R = sqrt(TAIL / alpha): the pulse is below exp(-TAIL) farther than R from its centre."""
+        return math.sqrt(TAIL / self.alpha)
+
+
 @dataclass(frozen=True)
-class RigidCylinderPulse:
+class RigidCylinderPulse(GaussianScales):
     """exact solution, nondimensional (c0 = 1, rho0 c0 = 1) [E38]-[E41].
 
     Points inside the cylinder (r < radius) get NaN. fields() evaluates the mode sums directly
@@ -215,14 +245,6 @@ class RigidCylinderPulse:
                 f">= sqrt({TAIL:g}/alpha) = {need:.4g} (= {need / self.b:.2f} b, where the pulse "
                 f"is below exp(-{TAIL:g})); got source_x = {self.source_x}, radius = {self.radius}")
 
-    @property
-    def alpha(self) -> float:
-        return math.log(2.0) / self.b**2
-
-    @property
-    def support(self) -> float:
-        """R = sqrt(TAIL / alpha): the pulse is below exp(-TAIL) farther than R from its centre."""
-        return math.sqrt(TAIL / self.alpha)
 
     def _L(self, tau_max: float, r_max: float) -> float:
         L = tau_max + r_max + self.source_x + self.support
@@ -317,14 +339,5 @@ class RigidCylinderPulse:
         if not out.any():
             return res
         spec = self.spectrum(float(taus.max()), float(r[out].max()))
-        K = spec.K
-        k = np.arange(K + 1)
-        eps = np.where(k == 0, 1.0, 2.0)
-        ro = np.ascontiguousarray(r[out])
-        coef = np.ascontiguousarray(eps * np.cos(np.outer(th[out], k)))
-        gw = np.ascontiguousarray((spec.weight * spec.omega)[:, None] * spec.G)
-        H = np.empty((ro.size, spec.omega.size))
-        ck.history_weights(ro, coef, spec.omega, gw, spec.sphi, spec.cphi, spec.kmax,
-                           *_bessel01(ro, spec.omega), K, H)
-        res[out] = H @ np.cos(np.outer(spec.omega, taus))
+        res[out] = outer_history(spec, r[out], th[out], taus)
         return res

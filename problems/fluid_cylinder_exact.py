@@ -25,8 +25,8 @@ from scipy.special import h1vp, hankel1, j0, j1, jn_zeros, jnp_zeros, y0, y1
 from . import cylinder_kernels as ck
 from . import fluid_cylinder_kernels as fk
 from .cylinder_exact import (GRADE_M, GRADE_Q, G_DROP, MODE_TOL, QUAD_TOL, R_STEP, TAIL,
-                             _bessel01, _composite_gl, data_moments, gl_panel_width, mode_bound,
-                             radial_table)
+                             GaussianScales, _composite_gl, data_moments,
+                             gl_panel_width, mode_bound, outer_history, radial_table)
 
 #: narrowest resonance half-width (in omega) the grid refines to; narrower ones are refused
 GAMMA_MIN = 0.02
@@ -181,7 +181,7 @@ def inner_table(spec: FluidSpectrum, r: np.ndarray, tau: float, a: float, c: flo
 
 
 @dataclass(frozen=True)
-class FluidCylinderPulse:
+class FluidCylinderPulse(GaussianScales):
     """Exact solution, nondimensional (c1 = 1, rho1 = 1) [E54]-[E57]; ``rho`` = rho2/rho1,
     ``c`` = c2/c1 of the disc r < radius. Velocities in units of p/(rho1 c1).
 
@@ -235,13 +235,6 @@ class FluidCylinderPulse:
                     f"an inner resonance of half-width {res[:, 1].min():.3g} < {GAMMA_MIN:g} "
                     "lies below omega_max: not supported ([E57])")
 
-    @property
-    def alpha(self) -> float:
-        return math.log(2.0) / self.b**2
-
-    @property
-    def support(self) -> float:
-        return math.sqrt(TAIL / self.alpha)
 
     def _L(self, tau_max: float, r_max: float) -> float:
         L = tau_max + max(r_max, self.radius) + self.source_x + self.support
@@ -355,15 +348,7 @@ class FluidCylinderPulse:
         spec = self._spec(L)
         o = r >= self.radius
         if o.any():
-            k = np.arange(spec.K + 1)
-            eps = np.where(k == 0, 1.0, 2.0)
-            ro = np.ascontiguousarray(r[o])
-            coef = np.ascontiguousarray(eps * np.cos(np.outer(th[o], k)))
-            gw = np.ascontiguousarray((spec.weight * spec.omega)[:, None] * spec.G)
-            H = np.empty((ro.size, spec.omega.size))
-            ck.history_weights(ro, coef, spec.omega, gw, spec.sphi, spec.cphi, spec.kmax,
-                               *_bessel01(ro, spec.omega), spec.K, H)
-            res[o] = H @ np.cos(np.outer(spec.omega, taus))
+            res[o] = outer_history(spec, r[o], th[o], taus)
         if (~o).any():
             for m, tau in enumerate(taus):
                 res[~o, m] = self._evaluate(r[~o], th[~o], float(tau), L,
