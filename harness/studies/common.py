@@ -5,7 +5,7 @@ import math
 
 import pandas as pd
 
-from methods import get_method
+from methods import get_method, resolve_discretisation
 
 from ..output.tables import layout_label
 from ..study.spec import CaseSpec
@@ -151,3 +151,19 @@ def line_styles(method: str) -> dict:
 
 def dash(delta: float) -> str:
     return {0.0: "-", 0.05: "--", 0.10: ":"}.get(delta, "-.")
+
+
+def runs_problem(method: str, problem) -> bool:
+    """Whether the method runs the problem at its default discretisation (the method's check
+    refuses what it cannot do, e.g. material regions beside walls)."""
+    try:
+        get_method(method).check(problem, resolve_discretisation(problem))
+    except ValueError:
+        return False
+    return True
+
+
+def media_choices(method: str) -> tuple[str | None, tuple]:
+    """The method's option across media and its choices, baseline first (``media_option``);
+    one untagged run ("yee") for a method that runs media without choices (FDTD)."""
+    return getattr(get_method(method), "media_option", (None, ("yee",)))

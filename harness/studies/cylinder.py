@@ -16,15 +16,15 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from methods import get_method, resolve_discretisation
+from methods import get_method
 from problems import get_problem
 
 from ..analysis.fits import loglog_slope
 from ..output import style
 from ..output.tables import fmt_e, layout_label, markdown, write_table
 from ..study.spec import CaseSpec, Study, StudyData
-from .common import (cost_cell, dash, line_styles, seconds_to_reach, solver_seconds,
-                     wall_label, wall_layouts)
+from .common import (cost_cell, dash, line_styles, media_choices, runs_problem,
+                     seconds_to_reach, solver_seconds, wall_label, wall_layouts)
 
 LEVELS = {"particle": (0.1, 0.05, 0.025), "grid": (0.1, 0.05, 0.025, 0.0125, 0.00625)}
 FIGURE_DX = 0.05  # D/20: the workshop figure and the maps
@@ -66,17 +66,9 @@ class Setup:
         the study: beside walls its ``wall_option``; across media its ``media_option``, or one
         run without an option if it runs the problem's media all the same (FDTD's per-cell
         media)."""
-        cls = get_method(method)
-        if hasattr(cls, self.option):
-            return getattr(cls, self.option)
         if self.option == "wall_option":
-            return None
-        pb = get_problem(self.problem)
-        try:
-            cls.check(pb, resolve_discretisation(pb))
-        except ValueError:
-            return None
-        return None, ("yee",)
+            return getattr(get_method(method), "wall_option", None)
+        return media_choices(method) if runs_problem(method, get_problem(self.problem)) else None
 
     def layouts(self, method: str, seeds, deltas) -> list[tuple[str, float, int]]:
         """Beside walls the wall layouts (cut, perturbed, fitted); without walls regular and

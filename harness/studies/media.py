@@ -14,14 +14,15 @@ import math
 import numpy as np
 import pandas as pd
 
-from methods import get_method, resolve_discretisation
+from methods import get_method
 from problems import get_problem
 
 from ..analysis.fits import loglog_slope
 from ..output import style
 from ..output.tables import fmt_e, layout_label, markdown, write_table
 from ..study.spec import CaseSpec, Study, StudyData
-from .common import cost_cell, dash, line_styles, seconds_to_reach, solver_seconds
+from .common import (cost_cell, dash, line_styles, media_choices, runs_problem,
+                     seconds_to_reach, solver_seconds)
 
 #: (contrast, interface angle phi, incidence) -> levels; oblique incidence (20 degrees, below
 #: the moderate contrast's critical angle 41.8; beyond air-water's 13.4) on the aligned interface
@@ -52,16 +53,6 @@ QUICK = dict(problems={("moderate", 0.0, 0.0): (0.48, 0.32), ("air-water", 30.0,
 TARGETS = (1e-2, 3e-3)
 
 
-def _runs(method: str, problem) -> bool:
-    """Whether the method runs the problem (its check refuses what it cannot do)."""
-    cls = get_method(method)
-    try:
-        cls.check(problem, resolve_discretisation(problem, dx=0.24))
-    except ValueError:
-        return False
-    return True
-
-
 def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
     q = QUICK if quick else dict(problems=PROBLEMS, seeds=SEEDS, deltas=DELTAS,
                                  stability=STABILITY, finer=GRID_FINER)
@@ -70,12 +61,12 @@ def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
         params = {"contrast": contrast, "phi": phi, "incidence": inc}
         pb = get_problem("interface", **params)
         for m in methods:
-            if not _runs(m, pb):
+            if not runs_problem(m, pb):
                 continue  # a method without material regions
             cls = get_method(m)
             cfl = STRESS_CFL.get((contrast, cls.family), CFL[cls.family])
             finer = q["finer"].get(contrast, ()) if cls.family == "grid" else ()
-            for disc, form in _forms(cls):
+            for disc, form in _forms(m):
                 for dx in levels + finer:
                     seeds = q["seeds"] if dx != levels[-1] else q["seeds"][:1]
                     lays = [("regular", 0.0, 0)]
@@ -90,20 +81,20 @@ def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
         pb = get_problem("interface", **params)
         for m in methods:
             cls = get_method(m)
-            if cls.family != "particle" or not _runs(m, pb):
+            if cls.family != "particle" or not runs_problem(m, pb):
                 continue
-            for disc, form in _forms(cls):
+            for disc, form in _forms(m):
                 for cfl in st["cfl"]:
                     out.append(_case(params, m, form, "stability", dict(
                         disc, dx=st["dx"], layout="regular", delta=0.0, seed=0, cfl=cfl)))
     return out
 
 
-def _forms(cls) -> list[tuple[dict, str]]:
-    """The method's momentum forms across media (``media_option``) as discretisation options
-    and tags; one untagged form for a method without the option."""
-    option, forms = getattr(cls, "media_option", (None, (None,)))
-    return [({option: f} if option else {}, f or "yee") for f in forms]
+def _forms(method: str) -> list[tuple[dict, str]]:
+    """The method's forms across media (:func:`media_choices`) as discretisation options and
+    tags."""
+    option, forms = media_choices(method)
+    return [({option: f} if option else {}, f) for f in forms]
 
 
 def _case(params: dict, method: str, form: str, block: str, disc: dict) -> CaseSpec:
@@ -281,7 +272,7 @@ def spurious(s: pd.DataFrame) -> pd.DataFrame:
     out = []
     keys = G + ["method", "layout_name", "dx"]
     for (c, phi, inc, m, lay, dx), g in last.groupby(keys, sort=False):
-        forms = getattr(get_method(m), "media_option", (None, ()))[1]
+        forms = media_choices(m)[1]
         if len(forms) < 2:
             continue
         err = dict(zip(g.form, g.interface_error))
