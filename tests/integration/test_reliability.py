@@ -3,9 +3,6 @@ from __future__ import annotations
 
 import json
 import signal
-import subprocess
-import sys
-import time
 from pathlib import Path
 
 import pandas as pd
@@ -16,7 +13,7 @@ from hypothesis import strategies as st
 from harness.cli import EXIT_USAGE, main
 from harness.studies import STUDIES
 
-from . import spec_anova
+from . import held, spec_anova
 
 ROOT = Path(__file__).resolve().parents[2]
 #: the published tables, inside the repository (tests/fixtures/README.md: what, from where)
@@ -158,17 +155,15 @@ def test_courant_warning_needs_force(tmp_path, capsys):
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_interrupted_study_keeps_finished_cases_and_resumes(sig, tmp_path):
-    out = tmp_path / "st"
-    cmd = [sys.executable, "-c", "import sys; from harness.cli import main; sys.exit(main())",
-           "study", "sweep-dx", "--quick", "--out", str(out)]
+    out, hold = tmp_path / "st", tmp_path / "hold"
     # a shell starts background jobs with SIGINT ignored; give the study the terminal's default
-    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    deadline = time.time() + 240
-    while time.time() < deadline and len(list((out / "cases").glob("*.json"))) < 2:
-        time.sleep(0.1)
-    proc.send_signal(sig)
-    _, err = proc.communicate(timeout=120)
+    proc = held.spawn(["study", "sweep-dx", "--quick", "--out", str(out)], tmp_path / "log",
+                      HOLD=str(hold), HOLD_AFTER="2",
+                      preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    held.wait_for(lambda: held.reached(hold), "two cases stored", [proc])
+    proc.send_signal(sig)  # held at the start of its third case
+    proc.wait(timeout=held.HANG)
+    err = (tmp_path / "log").read_text()
     assert proc.returncode == 130, err
     assert "Traceback" not in err and "--resume" in err
     kept = {p.name: p.read_bytes() for p in (out / "cases").glob("*.json")}

@@ -37,13 +37,15 @@ from harness.study.spec import CaseSpec, Study
 from harness.study.store import CaseStore, claim_state, verify_record
 from harness.study.threads import numba_threads
 
-ROOT = Path(__file__).resolve().parents[2]
+from . import held
+
 EPS = ("eps_pre", "eps_vel", "eps_rho", "eps_pre_max", "eps_vel_max", "eps_rho_max")
 TIMING = ("wall", "cpu")
 
 # cases as (method, dx, output time, capture) on the Gaussian pulse
-SLOW = ("sph", 0.32, 0.04, "")            # a few seconds
-DASK_SLOW = ("sph", 0.24, 0.04, "")       # ~5-10 s on one numba thread
+# the "slow" cases are held at a barrier (tests.integration.held) for as long as a test needs
+SLOW = ("sph", 0.4, 0.03, "")
+DASK_SLOW = ("sph", 0.4, 0.025, "")
 FAST = [("sph", 0.4, 0.002 * (i + 2), "") for i in range(7)]  # well under a second each
 X1, X2, A1, B1 = FAST[0], FAST[1], FAST[2], FAST[3]
 STUDY_DEFS = {
@@ -56,48 +58,6 @@ STUDY_DEFS = {
     "toy-store": [FAST[0], FAST[1], ("sph", 0.4, 0.004, "snapshot")],
 }
 
-DRIVER = '''
-"""``harness ARGS`` with the test's toy studies registered; TRACE: log each case started."""
-import os, sys, time
-from pathlib import Path
-
-import harness.study.runner as runner
-from harness.studies import STUDIES
-from harness.study.spec import CaseSpec, Study
-
-DEFS = {defs!r}
-
-
-def maker(cases):
-    return lambda quick: [CaseSpec("gaussian", m, {{"dx": dx}}, (t,), capture=c)
-                          for m, dx, t, c in cases]
-
-
-for name, cases in DEFS.items():
-    STUDIES[name] = Study(name, "a test study", maker(cases), lambda data: [])
-
-trace = os.environ.get("TRACE")
-if trace:
-    def traced(task, _real=runner.run_spec, _trace=trace):
-        import os
-        fd = os.open(_trace, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
-        os.write(fd, f"{{os.getpid()}} {{task[1]}}\\n".encode())
-        os.close(fd)
-        return _real(task)
-    runner.run_spec = traced
-
-if __name__ == "__main__":  # (spawned worker processes import this file too)
-    go = os.environ.get("GO")  # a start barrier, so that two drivers really start together
-    if go:
-        Path(f"{{go}}.ready.{{os.getpid()}}").touch()
-        while not os.path.exists(go):
-            time.sleep(0.005)
-
-    from harness.cli import main
-    sys.exit(main(sys.argv[1:]))
-'''
-
-
 def toy(name: str) -> Study:
     return Study(name, "a test study", lambda quick: [
         CaseSpec("gaussian", m, {"dx": dx}, (t,), capture=c) for m, dx, t, c in STUDY_DEFS[name]],
@@ -105,10 +65,13 @@ def toy(name: str) -> Study:
 
 
 @pytest.fixture
-def driver(tmp_path) -> Path:
-    path = tmp_path / "driver.py"
-    path.write_text(DRIVER.format(defs=STUDY_DEFS))
-    return path
+def driver(tmp_path):
+    """``harness ARGS`` in another process on one numba thread, with the toy studies
+    registered (tests.integration.held)."""
+    def start(args: list[str], log: Path, **env: str) -> subprocess.Popen:
+        return held.spawn(args, log, TOY_STUDIES=json.dumps(STUDY_DEFS), NUMBA_NUM_THREADS="1",
+                          **env)
+    return start
 
 
 @pytest.fixture
@@ -123,22 +86,6 @@ def one_numba_thread():
     tiny cases, and no thrashing when the machine is busy."""
     with numba_threads(1):
         yield
-
-
-def spawn(driver: Path, args: list[str], log: Path, **env) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, str(driver), *args], cwd=ROOT,
-                            env={**os.environ, "NUMBA_NUM_THREADS": "1", **env},
-                            stdout=log.open("w"),
-                            stderr=subprocess.STDOUT, start_new_session=True)
-
-
-def release_together(go: Path, procs: list[subprocess.Popen], timeout: float = 60) -> None:
-    deadline = time.time() + timeout
-    while len(list(go.parent.glob(go.name + ".ready.*"))) < len(procs):
-        assert time.time() < deadline, "drivers did not start"
-        assert all(p.poll() is None for p in procs), "a driver died before the start"
-        time.sleep(0.01)
-    go.touch()
 
 
 def trace_lines(path: Path) -> list[tuple[int, str]]:
@@ -174,14 +121,22 @@ def numbers(csv: Path) -> pd.DataFrame:
 def test_two_processes_compute_each_shared_case_once(driver, tmp_path):
     """``harness study toy-a`` and ``harness study toy-b`` on one store, started together:
     the slow shared case is claimed by one, the other runs its other cases and waits for that
-    record; every case is computed exactly once and both studies read identical records."""
-    store, trace, go = tmp_path / "store", tmp_path / "trace", tmp_path / "go"
-    procs = {name: spawn(driver, ["study", name, "--out", str(tmp_path / name), "--store",
-                                  str(store)], tmp_path / f"{name}.log", TRACE=str(trace),
-                         GO=str(go)) for name in ("toy-a", "toy-b")}
-    release_together(go, list(procs.values()))
+    record; every case is computed exactly once and both studies read identical records.
+    The slow case is held (a barrier) until the other process has logged that it waits, so
+    the interleaving is the one asserted however the processes are scheduled."""
+    store, trace, go, hold = (tmp_path / n for n in ("store", "trace", "go", "hold"))
+    slow = key_of("toy-a", SLOW)
+    procs = {name: driver(["study", name, "--out", str(tmp_path / name), "--store",
+                           str(store)], tmp_path / f"{name}.log", TRACE=str(trace),
+                          GO=str(go), HOLD=str(hold), HOLD_KEY=slow) for name in ("toy-a", "toy-b")}
+    held.release_together(go, list(procs.values()))
+    held.wait_for(lambda: len(held.reached(hold)) == 1, "the slow case held", procs.values())
+    logs = [tmp_path / f"{n}.log" for n in procs]
+    held.wait_for(lambda: any("waiting for their records" in f.read_text() for f in logs),
+                  "a process waiting for the held case", procs.values())
+    hold.touch()
     for name, p in procs.items():
-        assert p.wait(timeout=180) == 0, (tmp_path / f"{name}.log").read_text()
+        assert p.wait(timeout=held.HANG) == 0, (tmp_path / f"{name}.log").read_text()
     logs = {n: (tmp_path / f"{n}.log").read_text() for n in procs}
     computed = Counter(k for _, k in trace_lines(trace))
     shared = {key_of("toy-a", c) for c in (SLOW, X1, X2)}
@@ -191,7 +146,9 @@ def test_two_processes_compute_each_shared_case_once(driver, tmp_path):
     reused = sum(int(line.split(": ")[1].split()[0]) for text in logs.values()
                  for line in text.splitlines() if "computed meanwhile by another process" in line)
     assert reused == len(shared), logs
-    assert any("waiting for their records" in text for text in logs.values()), logs
+    holder = held.reached(hold)[0]
+    waiter = next(n for n, p in procs.items() if p.pid != holder)
+    assert "waiting for their records" in logs[waiter] and f"pid {holder}" in logs[waiter]
     a, b = (pd.read_csv(tmp_path / n / "runs.csv") for n in procs)
     assert (a.status == "done").all() and (b.status == "done").all()
     sa = a[a.case.isin(shared)].sort_values("case").reset_index(drop=True)
@@ -202,27 +159,28 @@ def test_two_processes_compute_each_shared_case_once(driver, tmp_path):
 
 
 def test_a_sigkilled_claimant_is_taken_over(driver, tmp_path):
-    """SIGKILL the process that holds the claim of the slow shared case while it computes it:
-    the other process finds the claimant's pid gone, takes the stale claim over, computes the
-    case and finishes; the killed study completes with --resume."""
-    store, trace, go = tmp_path / "store", tmp_path / "trace", tmp_path / "go"
+    """SIGKILL the process that holds the claim of the slow shared case while it computes it
+    (held at a barrier inside the case): the other process finds the claimant's pid gone,
+    takes the stale claim over, computes the case and finishes; the killed study completes
+    with --resume."""
+    store, trace, go, hold = (tmp_path / n for n in ("store", "trace", "go", "hold"))
     names = ("toy-a", "toy-b")
-    procs = {n: spawn(driver, ["study", n, "--out", str(tmp_path / n), "--store", str(store)],
-                      tmp_path / f"{n}.log", TRACE=str(trace), GO=str(go)) for n in names}
-    release_together(go, list(procs.values()))
     slow = key_of("toy-a", SLOW)
-    deadline = time.time() + 60
-    while not any(k == slow for _, k in trace_lines(trace)):
-        assert time.time() < deadline
-        time.sleep(0.02)
-    holder_pid = next(p for p, k in trace_lines(trace) if k == slow)
+    procs = {n: driver(["study", n, "--out", str(tmp_path / n), "--store", str(store)],
+                       tmp_path / f"{n}.log", TRACE=str(trace), GO=str(go), HOLD=str(hold),
+                       HOLD_KEY=slow) for n in names}
+    held.release_together(go, list(procs.values()))
+    held.wait_for(lambda: held.reached(hold), "the slow case held", procs.values())
+    holder_pid = held.reached(hold)[0]
+    assert [p for p, k in trace_lines(trace) if k == slow] == [holder_pid]
     victim = next(n for n, p in procs.items() if p.pid == holder_pid)
     survivor = next(n for n in names if n != victim)
-    time.sleep(0.5)  # well inside the case
     assert store.joinpath(f"{slow}.claim").exists()
     os.killpg(holder_pid, signal.SIGKILL)
     procs[victim].wait()
-    assert procs[survivor].wait(timeout=180) == 0, (tmp_path / f"{survivor}.log").read_text()
+    hold.touch()  # the survivor's own run of the case goes through
+    assert procs[survivor].wait(timeout=held.HANG) == 0, \
+        (tmp_path / f"{survivor}.log").read_text()
     log = (tmp_path / f"{survivor}.log").read_text()
     assert f"the claim on case {slow} by pid {holder_pid}" in log
     assert "is no longer running" in log and "taking it over" in log
@@ -232,11 +190,12 @@ def test_a_sigkilled_claimant_is_taken_over(driver, tmp_path):
     assert rec["status"] == "done" and rec["worker"]["pid"] == procs[survivor].pid
     assert (pd.read_csv(tmp_path / survivor / "runs.csv").status == "done").all()
     assert not list(store.glob("*.claim"))
-    res = subprocess.run([sys.executable, str(driver), "study", victim, "--out",
-                          str(tmp_path / victim), "--store", str(store), "--resume"],
-                         cwd=ROOT, capture_output=True, text=True, timeout=120)
-    assert res.returncode == 0, res.stderr
-    assert "3 already stored" in res.stderr or "4 already stored" in res.stderr
+    resumed = driver(["study", victim, "--out", str(tmp_path / victim), "--store", str(store),
+                      "--resume"], tmp_path / "resume.log")
+    assert resumed.wait(timeout=held.HANG) == 0, (tmp_path / "resume.log").read_text()
+    text = (tmp_path / "resume.log").read_text()
+    # the killed study's first case was the held one: its three shared cases are stored now
+    assert "3 already stored" in text, text
     assert (pd.read_csv(tmp_path / victim / "runs.csv").status == "done").all()
     assert leftovers(store) == []
 
@@ -252,7 +211,7 @@ def test_stale_claim_rules(tmp_path):
     gone = json.dumps({"pid": child.pid, "host": host, "proc_start": None})
     assert claim_state(gone, time.time(), host)[1] == ""
     child.kill()
-    time.sleep(0.3)  # not reaped yet: a zombie
+    os.waitid(os.P_PID, child.pid, os.WEXITED | os.WNOWAIT)  # exited, not reaped: a zombie
     assert "no longer running" in claim_state(gone, time.time(), host)[1]
     child.wait()
     assert "no longer running" in claim_state(gone, time.time(), host)[1]
@@ -280,25 +239,22 @@ def test_stale_claim_rules(tmp_path):
 # ------------------------------------------------------------------------------------- Dask
 
 def test_dask_worker_killed_mid_case_is_rerun_elsewhere(driver, tmp_path):
-    """SIGKILL the Dask worker process running the slow case: the scheduler reruns the case
-    on another worker, the study completes, and every eps value equals the local executor's
-    bitwise."""
-    trace = tmp_path / "trace"
+    """SIGKILL the Dask worker process running the slow case (held at a barrier inside it):
+    the scheduler reruns the case on another worker, the study completes, and every eps
+    value equals the local executor's bitwise."""
+    trace, hold = tmp_path / "trace", tmp_path / "hold"
     out, store = tmp_path / "dask", tmp_path / "dstore"
-    proc = spawn(driver, ["study", "toy-dask", "--executor", "dask", "--jobs", "2", "--out",
-                          str(out), "--store", str(store)], tmp_path / "dask.log",
-                 TRACE=str(trace))
     slow = key_of("toy-dask", DASK_SLOW)
-    deadline = time.time() + 90
-    while not any(k == slow for _, k in trace_lines(trace)):
-        assert proc.poll() is None, (tmp_path / "dask.log").read_text()
-        assert time.time() < deadline
-        time.sleep(0.02)
-    worker = next(p for p, k in trace_lines(trace) if k == slow)
+    proc = driver(["study", "toy-dask", "--executor", "dask", "--jobs", "2", "--out",
+                   str(out), "--store", str(store)], tmp_path / "dask.log",
+                  TRACE=str(trace), HOLD=str(hold), HOLD_KEY=slow)
+    held.wait_for(lambda: held.reached(hold), "the slow case held in a worker", [proc])
+    worker = held.reached(hold)[0]
     assert worker != proc.pid  # the case runs in a worker process, not in the client
-    time.sleep(1.0)  # in the middle of the case
+    assert [p for p, k in trace_lines(trace) if k == slow] == [worker]
     os.kill(worker, signal.SIGKILL)
-    assert proc.wait(timeout=150) == 0, (tmp_path / "dask.log").read_text()
+    hold.touch()  # the rerun on another worker goes through
+    assert proc.wait(timeout=held.HANG) == 0, (tmp_path / "dask.log").read_text()
     runs = [p for p, k in trace_lines(trace) if k == slow]
     assert len(runs) == 2 and runs[0] == worker and runs[1] != worker
     rec = CaseStore(store).load(slow)
@@ -306,10 +262,9 @@ def test_dask_worker_killed_mid_case_is_rerun_elsewhere(driver, tmp_path):
     assert rec["worker"]["executor"] == "dask"
     # the same study on the local executor, in another store
     ref, ref_store = tmp_path / "local", tmp_path / "lstore"
-    res = subprocess.run([sys.executable, str(driver), "study", "toy-dask", "--out", str(ref),
-                          "--store", str(ref_store)], cwd=ROOT, capture_output=True, text=True,
-                         timeout=120, env={**os.environ, "NUMBA_NUM_THREADS": "1"})
-    assert res.returncode == 0, res.stderr
+    local = driver(["study", "toy-dask", "--out", str(ref), "--store", str(ref_store)],
+                   tmp_path / "local.log")
+    assert local.wait(timeout=held.HANG) == 0, (tmp_path / "local.log").read_text()
     d, loc = records(store), records(ref_store)
     assert set(d) == set(loc)
     for k in d:
