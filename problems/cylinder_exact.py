@@ -176,12 +176,29 @@ def radial_table(spec: Spectrum, r: np.ndarray, tau: float) -> np.ndarray:
     return out
 
 
-@functools.lru_cache(maxsize=4)
+@functools.lru_cache(maxsize=8)
 def _grid_table(radius: float, d: float, b: float, L: float, tau: float,
                 n: int) -> np.ndarray:
     """radial_table on the grid r_i = a + i R_STEP, i = 0..n (memoised per time)."""
     spec = spectrum(radius, d, b, L)
     return radial_table(spec, radius + R_STEP * np.arange(n + 1), tau)
+
+
+def bucket_rows(n: int, radius: float, L: float, bucket) -> int:
+    """The most rows m >= n of the radial grid ``a + i R_STEP`` whose outermost radius keeps
+    the spectrum's ``L = bucket(r_max)``: every point set whose table needs n rows with this L
+    reads the first n + 1 rows of one memoised table of m + 1 rows. Each row depends on its
+    own radius alone (radial_table works radius by radius), so the values are the same bit
+    for bit as those of an (n + 1)-row table."""
+    m, step = n, 1
+    while bucket(radius + (m + step) * R_STEP) == L:
+        m += step
+        step *= 2
+    while step > 1:
+        step //= 2
+        if bucket(radius + (m + step) * R_STEP) == L:
+            m += step
+    return m
 
 
 def outer_history(spec, r: np.ndarray, th: np.ndarray, taus: np.ndarray) -> np.ndarray:
@@ -310,7 +327,9 @@ class RigidCylinderPulse(GaussianScales):
             tab = self.modes_at(ro, tau, L)
             po, ur, ut, _ = self._sum_modes(tab, ro, tho)
         else:
-            tab = _grid_table(float(self.radius), float(self.source_x), float(self.b), L, tau, n)
+            m = bucket_rows(n, self.radius, L, lambda r: self._L(tau, r))
+            tab = _grid_table(float(self.radius), float(self.source_x), float(self.b), L, tau,
+                              m)[:n + 1]
             po, ur, ut = np.empty(ro.size), np.empty(ro.size), np.empty(ro.size)
             ck.hermite_eval(ro, np.cos(tho), np.sin(tho), float(self.radius), R_STEP, tab,
                             tab.shape[1] - 1, po, ur, ut)

@@ -25,7 +25,7 @@ from scipy.special import h1vp, hankel1, j0, j1, jn_zeros, jnp_zeros, y0, y1
 from . import cylinder_kernels as ck
 from . import fluid_cylinder_kernels as fk
 from .cylinder_exact import (GRADE_M, GRADE_Q, G_DROP, MODE_TOL, QUAD_TOL, R_STEP, TAIL,
-                             GaussianScales, _composite_gl, data_moments,
+                             GaussianScales, _composite_gl, bucket_rows, data_moments,
                              gl_panel_width, mode_bound, outer_history, radial_table)
 
 #: narrowest resonance half-width (in omega) the grid refines to; narrower ones are refused
@@ -180,6 +180,12 @@ def inner_table(spec: FluidSpectrum, r: np.ndarray, tau: float, a: float, c: flo
     return out
 
 
+@functools.lru_cache(maxsize=8)
+def _outer_table(pulse: FluidCylinderPulse, L: float, tau: float, m: int) -> np.ndarray:
+    """The outer field's radial table on ``a + i R_STEP``, i = 0..m (memoised per time)."""
+    return radial_table(pulse._spec(L), pulse.radius + R_STEP * np.arange(m + 1), tau)
+
+
 @dataclass(frozen=True)
 class FluidCylinderPulse(GaussianScales):
     """Exact solution, nondimensional (c1 = 1, rho1 = 1) [E54]-[E57]; ``rho`` = rho2/rho1,
@@ -309,8 +315,8 @@ class FluidCylinderPulse(GaussianScales):
         o = ~inside
         p, ur, ut = np.empty(r.size), np.empty(r.size), np.empty(r.size)
         if o.sum() > n + 1:  # many outer points: the rigid route's tables and interpolation
-            spec = self._spec(L)
-            tab = radial_table(spec, self.radius + R_STEP * np.arange(n + 1), tau)
+            m = bucket_rows(n, self.radius, L, lambda r: self._L(tau, r))
+            tab = _outer_table(self, L, tau, m)[:n + 1]
             po, uro, uto = np.empty(o.sum()), np.empty(o.sum()), np.empty(o.sum())
             ck.hermite_eval(r[o], np.cos(th[o]), np.sin(th[o]), self.radius, R_STEP, tab,
                             tab.shape[1] - 1, po, uro, uto)

@@ -98,8 +98,10 @@ def cases(quick: bool, methods: tuple[str, ...], setup: Setup = RIGID) -> list[C
     q = QUICK if quick else dict(levels=setup.levels, figure_dx=FIGURE_DX, seeds=setup.seeds,
                                  deltas=setup.deltas)
     # the maps need every output time; the other cases only the last (each time's exact
-    # field costs a table of seconds)
+    # field costs a spectrum of tens of seconds per process: --quick maps the last time only)
     every = get_problem(setup.problem).output_times
+    if quick:
+        every = every[-1:]
     out = []
     for m in methods:
         cls = get_method(m)

@@ -15,8 +15,10 @@ from problems import get_problem
 
 @pytest.fixture(scope="module")
 def quick_cylinder(tmp_path_factory):
+    # in this process: each exact spectrum (tens of seconds) is built once for every case and
+    # for the tests below, instead of once per pool worker
     out = tmp_path_factory.mktemp("cylinder") / "cylinder"
-    assert main(["study", "cylinder", "--quick", "--out", str(out), "--jobs", "2"]) == 0
+    assert main(["study", "cylinder", "--quick", "--out", str(out)]) == 0
     return out
 
 

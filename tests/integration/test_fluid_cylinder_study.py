@@ -12,8 +12,10 @@ from harness.studies import STUDIES
 
 @pytest.fixture(scope="module")
 def quick_fluid_cylinder(tmp_path_factory):
+    # in this process: each exact spectrum (tens of seconds) is built once for every case and
+    # for the tests below, instead of once per pool worker
     out = tmp_path_factory.mktemp("fluid-cylinder") / "fluid-cylinder"
-    assert main(["study", "fluid-cylinder", "--quick", "--out", str(out), "--jobs", "2"]) == 0
+    assert main(["study", "fluid-cylinder", "--quick", "--out", str(out)]) == 0
     return out
 
 
