@@ -213,3 +213,19 @@ def test_problem_wrapper():
     assert abs(h[0, 1] - pb.exact(np.array([0.0]), np.array([5.0]), 8 / 340).p[0]) < 1e-13
     with pytest.raises(ValueError):
         get_problem("fluid-cylinder", c2=200.0)
+
+
+def test_problem_exact_is_the_nondimensional_solution_scaled():
+    """``p' = A P``, ``u = A U/(rho0 c0)``, ``rho' = p'/c0^2`` of the point's medium, at
+    nondimensional time ``c0 t``, as for the rigid cylinder (outside and inside the disc)."""
+    pb = get_problem("fluid-cylinder", A=2.0)
+    x, y = np.array([0.0, -3.0, 2.0, 0.1]), np.array([5.0, 1.0, -2.5, 0.2])
+    t = 7.3 / pb.medium.c0
+    e = pb.exact(x, y, t)
+    P, U, V = pb.solution.fields(x, y, 7.3)
+    z = pb.medium.rho0 * pb.medium.c0
+    assert np.allclose(e.p, 2.0 * P, rtol=1e-14, atol=0)
+    assert np.allclose(e.u, 2.0 * U / z, rtol=1e-14, atol=0)
+    assert np.allclose(e.v, 2.0 * V / z, rtol=1e-14, atol=0)
+    m = pb.exact(x, y, -t)  # from rest: p' even, u odd in t
+    assert np.array_equal(m.p, e.p) and np.array_equal(m.u, -e.u)

@@ -68,7 +68,9 @@ def test_fdtd_face_density_and_cell_modulus_are_the_averages_over_the_square():
     rho, K = square_averages(geo, bg, np.array([0.0, 0.35, 2.0]), np.zeros(3), 1.0)
     f = np.array([0.2, 0.55, 1.0])  # the region's share of each unit square (x >= 0.3)
     assert np.allclose(rho, (1 - f) * 1.2 + f * 1000.0, rtol=1e-13)
-    assert np.allclose(1 / K, (1 - f) / (1.2 * 340.0**2) + f / (1000.0 * 1500.0**2), rtol=1e-13)
+    # atol 0: 1/K is ~7e-6 and the region's share of it ~4e-10, far below allclose's default
+    assert np.allclose(1 / K, (1 - f) / (1.2 * 340.0**2) + f / (1000.0 * 1500.0**2), rtol=1e-13,
+                       atol=0)
 
 
 def test_fdtd_reflection_and_transmission_within_one_percent_at_dx_006():
