@@ -1,11 +1,9 @@
 """Re-key a results tree's case store after the definition of a key changed.
 
-``python -m harness.study.rekey results [--verify K] [--ulps N] [--dry-run]``:
+``python -m harness.study.rekey results [--verify K] [--dry-run]``:
 1. with ``--verify K``, recompute the K cheapest stored cases of each (problem, method, form,
-   layout) group and compare every row value but timings with the record, exactly (or, with
-   ``--ulps N``, within N units in the last place: records recomputed on another kind of CPU
-   differ by a few ulps, since libm and the SIMD paths round differently); any difference
-   stops the migration before anything is written;
+   layout) group and compare every row value but timings with the record, exactly; any
+   difference stops the migration before anything is written;
 2. give every record that a committed study lists a new key, built from its canonical spec and
    the current code version of its method and problem, write it under that key (the record
    keeps ``rekeyed_from``: its old key and code version), point each study's ``meta.json`` at
@@ -43,41 +41,20 @@ def _studies(results: Path) -> list[tuple[Path, dict]]:
     return out
 
 
-def ulps_apart(a: float, b: float) -> float:
-    """|a - b| in units in the last place of the larger (0 for equal values and two NaNs)."""
-    if a == b or (math.isnan(a) and math.isnan(b)):
-        return 0.0
-    if not (math.isfinite(a) and math.isfinite(b)):
-        return math.inf
-    return abs(a - b) / math.ulp(max(abs(a), abs(b)))
-
-
-def _same(a, b, ulps: float = 0.0) -> bool:
-    if isinstance(a, float) and isinstance(b, float):
-        return ulps_apart(a, b) <= ulps
+def _same(a, b) -> bool:
+    if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
+        return True
     return a == b
 
 
-def _same_array(a: np.ndarray, b: np.ndarray, ulps: float = 0.0) -> bool:
-    if a.shape != b.shape or a.dtype.kind != b.dtype.kind:
-        return False
-    if a.dtype.kind != "f":
-        return bool(np.array_equal(a, b))
-    both_nan = np.isnan(a) & np.isnan(b)
-    tol = ulps * np.spacing(np.maximum(np.abs(a), np.abs(b)))
-    with np.errstate(invalid="ignore"):
-        return bool(np.all(both_nan | (a == b) | (np.abs(a - b) <= tol)))
-
-
-def compare_rows(stored: list[dict], fresh: list[dict], ulps: float = 0.0) -> list[str]:
-    """Every differing non-timing value, as text (empty when the rows agree exactly, or
-    within ``ulps`` units in the last place)."""
+def compare_rows(stored: list[dict], fresh: list[dict]) -> list[str]:
+    """Every differing non-timing value, as text (empty when the rows agree exactly)."""
     diffs = []
     for i, (s, f) in enumerate(zip(stored, fresh)):
         for k, v in s.items():
             if k.startswith(TIMING_PREFIXES) or k in ("code_version",):
                 continue
-            if k in f and not _same(v, f[k], ulps):
+            if k in f and not _same(v, f[k]):
                 diffs.append(f"row {i} {k}: stored {v!r}, recomputed {f[k]!r}")
     if len(stored) != len(fresh):
         diffs.append(f"{len(stored)} stored rows, {len(fresh)} recomputed")
@@ -97,32 +74,28 @@ def sample(records: list[dict], per_group: int) -> list[dict]:
     return [r for g in groups.values() for r in sorted(g, key=cost)[:per_group]]
 
 
-def verify(store: CaseStore, records: list[dict], per_group: int, ulps: float = 0.0) -> int:
-    """Recompute a sample; print each comparison (and the largest distance in ulps of its
-    row values); return the number of disagreements."""
+def verify(store: CaseStore, records: list[dict], per_group: int) -> int:
+    """Recompute a sample; print each comparison; return the number of disagreements."""
     bad = 0
     for rec in sample(records, per_group):
         canon = _identity(rec["spec"])
         fresh, arrays = run_spec((canon, rec["key"], "", {"threads": None}))
-        diffs = compare_rows(rec["rows"], fresh["rows"], ulps)
+        diffs = compare_rows(rec["rows"], fresh["rows"])
         if rec.get("arrays") and arrays is not None:
             old = store.arrays(rec["key"])
             # NaN where a capture has nothing to measure (e.g. no quiet interface band) is
             # the same result: compare it as equal
-            diffs += [f"array {k} differs" for k in old if not _same_array(old[k], arrays[k], ulps)]
+            diffs += [f"array {k} differs" for k in old
+                      if not np.array_equal(old[k], arrays[k], equal_nan=old[k].dtype.kind == "f")]
         s = canon["disc"]
-        far = max([ulps_apart(v, f[k]) for r, f in zip(rec["rows"], fresh["rows"])
-                   for k, v in r.items() if isinstance(v, float) and isinstance(f.get(k), float)
-                   and not k.startswith(TIMING_PREFIXES)], default=0.0)
-        same = "identical" if far == 0 else f"within {far:.0f} ulps"
         print(f"verify {rec['key']} {canon['problem']} {canon['method']} "
               f"{s.get('correction', '')} {s['layout']} delta {s['delta']} dx {s['dx']}: "
-              f"{same if not diffs else '; '.join(diffs[:3])}")
+              f"{'identical' if not diffs else '; '.join(diffs[:3])}")
         bad += bool(diffs)
     return bad
 
 
-def rekey(results: Path, per_group: int = 0, dry_run: bool = False, ulps: float = 0.0) -> dict:
+def rekey(results: Path, per_group: int = 0, dry_run: bool = False) -> dict:
     studies = _studies(results)
     stores = {(m.parent / meta["store"]).resolve() for m, meta in studies}
     if len(stores) != 1:
@@ -133,7 +106,7 @@ def rekey(results: Path, per_group: int = 0, dry_run: bool = False, ulps: float 
     missing = [k for k, r in records.items() if r is None]
     if missing:
         raise SystemExit(f"{len(missing)} listed records are missing (first {missing[0]})")
-    if per_group and verify(store, list(records.values()), per_group, ulps):
+    if per_group and verify(store, list(records.values()), per_group):
         raise SystemExit("recomputed cases differ from their records: nothing re-keyed")
     mapping = {}
     for k, rec in records.items():
@@ -171,9 +144,6 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("results", help="the results folder (its studies share one store)")
     ap.add_argument("--verify", type=int, default=0, metavar="K",
                     help="recompute the K cheapest cases of each group first")
-    ap.add_argument("--ulps", type=float, default=0.0, metavar="N",
-                    help="with --verify: values within N units in the last place count as the "
-                         "same (records made on another kind of CPU); default 0: exact")
     ap.add_argument("--dry-run", action="store_true")
     ap.add_argument("--verify-only", action="store_true",
                     help="recompute the sample and compare, change nothing")
@@ -182,9 +152,8 @@ def main(argv: list[str] | None = None) -> int:
         studies = _studies(Path(args.results))
         store = CaseStore((studies[0][0].parent / studies[0][1]["store"]).resolve())
         keys = sorted({c["key"] for _, meta in studies for c in meta["cases"]})
-        return 1 if verify(store, [store.load(k) for k in keys], args.verify or 1,
-                           args.ulps) else 0
-    rekey(Path(args.results), args.verify, args.dry_run, args.ulps)
+        return 1 if verify(store, [store.load(k) for k in keys], args.verify or 1) else 0
+    rekey(Path(args.results), args.verify, args.dry_run)
     return 0
 
 
