@@ -1,9 +1,13 @@
 """Re-key a results tree's case store after the definition of a key changed.
 
-``python -m harness.study.rekey results [--verify K] [--dry-run]``:
+``python -m harness.study.rekey results [--verify K] [--baseline REV] [--dry-run]``:
 1. with ``--verify K``, recompute the K cheapest stored cases of each (problem, method, form,
    layout) group and compare every row value but timings with the record, exactly; any
-   difference stops the migration before anything is written;
+   difference stops the migration before anything is written. With ``--baseline REV`` the
+   sample is compared instead, exactly, with its recomputation by the code of git revision
+   REV on this machine (a temporary worktree): the records may come from another kind of CPU,
+   whose libm and SIMD paths round differently, and the question a re-key asks is whether
+   the code change altered any number;
 2. give every record that a committed study lists a new key, built from its canonical spec and
    the current code version of its method and problem, write it under that key (the record
    keeps ``rekeyed_from``: its old key and code version), point each study's ``meta.json`` at
@@ -15,8 +19,11 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import pickle
 import shutil
+import subprocess
 import sys
+import tempfile
 from collections import defaultdict
 from pathlib import Path
 
@@ -74,19 +81,66 @@ def sample(records: list[dict], per_group: int) -> list[dict]:
     return [r for g in groups.values() for r in sorted(g, key=cost)[:per_group]]
 
 
-def verify(store: CaseStore, records: list[dict], per_group: int) -> int:
-    """Recompute a sample; print each comparison; return the number of disagreements."""
+#: run by the baseline worktree's own Python imports: each spec's rows and arrays, pickled
+_BASELINE = """
+import pickle, sys
+sys.meta_path = [f for f in sys.meta_path if "editable" not in type(f).__module__]
+sys.path.insert(0, ".")
+import json
+from harness.study.runner import _identity
+from harness.study.worker import run_spec
+out = []
+for spec in json.load(open(sys.argv[1])):
+    rec, arrays = run_spec((_identity(spec), "baseline", "", {"threads": None}))
+    out.append((rec["rows"], None if arrays is None else {k: arrays[k] for k in arrays}))
+pickle.dump(out, open(sys.argv[2], "wb"))
+"""
+
+
+def baseline_runs(results: Path, rev: str, specs: list[dict]) -> list[tuple[list, dict | None]]:
+    """(rows, arrays) of each stored spec as the code of git revision ``rev`` computes it on
+    this machine, in a temporary worktree of the repository that holds ``results``."""
+    top = subprocess.run(["git", "rev-parse", "--show-toplevel"], cwd=results, check=True,
+                         capture_output=True, text=True).stdout.strip()
+    with tempfile.TemporaryDirectory() as tmp:
+        wt = Path(tmp) / "baseline"
+        subprocess.run(["git", "worktree", "add", "--detach", str(wt), rev], cwd=top,
+                       check=True, capture_output=True)
+        try:
+            (Path(tmp) / "specs.json").write_text(json.dumps(specs))
+            subprocess.run([sys.executable, "-c", _BASELINE, str(Path(tmp) / "specs.json"),
+                            str(Path(tmp) / "out.pkl")], cwd=wt, check=True)
+            return pickle.loads((Path(tmp) / "out.pkl").read_bytes())
+        finally:
+            subprocess.run(["git", "worktree", "remove", "--force", str(wt)], cwd=top,
+                           capture_output=True)
+
+
+def _array_diffs(old: dict, new: dict) -> list[str]:
+    # NaN where a capture has nothing to measure (e.g. no quiet interface band) is the same
+    # result: compare it as equal
+    return [f"array {k} differs" for k in old
+            if not np.array_equal(old[k], new[k], equal_nan=old[k].dtype.kind == "f")]
+
+
+def verify(store: CaseStore, records: list[dict], per_group: int,
+           baseline: list[tuple[list, dict | None]] | None = None) -> int:
+    """Recompute a sample; print each comparison (with the record, or with ``baseline``:
+    the same sample computed by other code, see :func:`baseline_runs`); return the number of
+    disagreements."""
     bad = 0
-    for rec in sample(records, per_group):
+    for i, rec in enumerate(sample(records, per_group)):
         canon = _identity(rec["spec"])
         fresh, arrays = run_spec((canon, rec["key"], "", {"threads": None}))
-        diffs = compare_rows(rec["rows"], fresh["rows"])
-        if rec.get("arrays") and arrays is not None:
-            old = store.arrays(rec["key"])
-            # NaN where a capture has nothing to measure (e.g. no quiet interface band) is
-            # the same result: compare it as equal
-            diffs += [f"array {k} differs" for k in old
-                      if not np.array_equal(old[k], arrays[k], equal_nan=old[k].dtype.kind == "f")]
+        if baseline is not None:
+            rows, ref = baseline[i]
+            diffs = compare_rows(rows, fresh["rows"])
+            if ref is not None and arrays is not None:
+                diffs += _array_diffs(ref, arrays)
+        else:
+            diffs = compare_rows(rec["rows"], fresh["rows"])
+            if rec.get("arrays") and arrays is not None:
+                diffs += _array_diffs(store.arrays(rec["key"]), arrays)
         s = canon["disc"]
         print(f"verify {rec['key']} {canon['problem']} {canon['method']} "
               f"{s.get('correction', '')} {s['layout']} delta {s['delta']} dx {s['dx']}: "
@@ -95,7 +149,14 @@ def verify(store: CaseStore, records: list[dict], per_group: int) -> int:
     return bad
 
 
-def rekey(results: Path, per_group: int = 0, dry_run: bool = False) -> dict:
+def _baseline_for(results: Path, records: list[dict], per_group: int, rev: str | None):
+    if rev is None or not per_group:
+        return None
+    return baseline_runs(results, rev, [r["spec"] for r in sample(records, per_group)])
+
+
+def rekey(results: Path, per_group: int = 0, dry_run: bool = False,
+          baseline: str | None = None) -> dict:
     studies = _studies(results)
     stores = {(m.parent / meta["store"]).resolve() for m, meta in studies}
     if len(stores) != 1:
@@ -106,7 +167,9 @@ def rekey(results: Path, per_group: int = 0, dry_run: bool = False) -> dict:
     missing = [k for k, r in records.items() if r is None]
     if missing:
         raise SystemExit(f"{len(missing)} listed records are missing (first {missing[0]})")
-    if per_group and verify(store, list(records.values()), per_group):
+    recs = list(records.values())
+    if per_group and verify(store, recs, per_group,
+                            _baseline_for(results, recs, per_group, baseline)):
         raise SystemExit("recomputed cases differ from their records: nothing re-keyed")
     mapping = {}
     for k, rec in records.items():
@@ -144,6 +207,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("results", help="the results folder (its studies share one store)")
     ap.add_argument("--verify", type=int, default=0, metavar="K",
                     help="recompute the K cheapest cases of each group first")
+    ap.add_argument("--baseline", metavar="REV",
+                    help="with --verify: compare with the sample as git revision REV computes "
+                         "it on this machine, instead of with the stored records")
     ap.add_argument("--dry-run", action="store_true")
     ap.add_argument("--verify-only", action="store_true",
                     help="recompute the sample and compare, change nothing")
@@ -152,8 +218,11 @@ def main(argv: list[str] | None = None) -> int:
         studies = _studies(Path(args.results))
         store = CaseStore((studies[0][0].parent / studies[0][1]["store"]).resolve())
         keys = sorted({c["key"] for _, meta in studies for c in meta["cases"]})
-        return 1 if verify(store, [store.load(k) for k in keys], args.verify or 1) else 0
-    rekey(Path(args.results), args.verify, args.dry_run)
+        recs = [store.load(k) for k in keys]
+        k = args.verify or 1
+        return 1 if verify(store, recs, k, _baseline_for(Path(args.results), recs, k,
+                                                         args.baseline)) else 0
+    rekey(Path(args.results), args.verify, args.dry_run, args.baseline)
     return 0
 
 
