@@ -2,7 +2,7 @@
 
 ``python -m harness.study.rekey results [--verify K] [--baseline REV] [--dry-run]``:
 1. with ``--verify K``, recompute the K cheapest stored cases of each (problem, method, form,
-   layout) group and compare every row value but timings with the record, exactly; any
+   layout) group among the records whose key changes and compare every row value but timings with the record, exactly; any
    difference stops the migration before anything is written. With ``--baseline REV`` the
    sample is compared instead, exactly, with its recomputation by the code of git revision
    REV on this machine (a temporary worktree): the records may come from another kind of CPU,
@@ -155,6 +155,15 @@ def _baseline_for(results: Path, records: list[dict], per_group: int, rev: str |
     return baseline_runs(results, rev, [r["spec"] for r in sample(records, per_group)])
 
 
+def new_keys(records: dict[str, dict]) -> dict[str, str]:
+    """Each record's key under the current code: its canonical spec and code version."""
+    out = {}
+    for k, rec in records.items():
+        canon = _identity(rec["spec"])
+        out[k] = case_key(canon, spec_code_version(canon))
+    return out
+
+
 def rekey(results: Path, per_group: int = 0, dry_run: bool = False,
           baseline: str | None = None) -> dict:
     studies = _studies(results)
@@ -167,17 +176,17 @@ def rekey(results: Path, per_group: int = 0, dry_run: bool = False,
     missing = [k for k, r in records.items() if r is None]
     if missing:
         raise SystemExit(f"{len(missing)} listed records are missing (first {missing[0]})")
-    recs = list(records.values())
+    mapping = new_keys(records)
+    # only the records whose key changes need the check: the others' code is as it was
+    recs = [records[k] for k in mapping if mapping[k] != k]
     if per_group and verify(store, recs, per_group,
                             _baseline_for(results, recs, per_group, baseline)):
         raise SystemExit("recomputed cases differ from their records: nothing re-keyed")
-    mapping = {}
     for k, rec in records.items():
-        canon = _identity(rec["spec"])
-        code = spec_code_version(canon)
-        mapping[k] = case_key(canon, code)
         if dry_run or mapping[k] == k:
             continue
+        canon = _identity(rec["spec"])
+        code = spec_code_version(canon)
         new = {**rec, "key": mapping[k], "code_version": code, "spec": canon,
                "rekeyed_from": {"key": k, "code_version": rec["code_version"]}}
         if rec.get("arrays"):
@@ -218,7 +227,9 @@ def main(argv: list[str] | None = None) -> int:
         studies = _studies(Path(args.results))
         store = CaseStore((studies[0][0].parent / studies[0][1]["store"]).resolve())
         keys = sorted({c["key"] for _, meta in studies for c in meta["cases"]})
-        recs = [store.load(k) for k in keys]
+        loaded = {k: store.load(k) for k in keys}
+        mapping = new_keys(loaded)
+        recs = [loaded[k] for k in keys if mapping[k] != k]
         k = args.verify or 1
         return 1 if verify(store, recs, k, _baseline_for(Path(args.results), recs, k,
                                                          args.baseline)) else 0
