@@ -18,15 +18,31 @@ from methods import Discretisation, get_method
 from problems import PlaneWave
 
 
+def time_symbol(cls, w2, disc: Discretisation):
+    """The method's ``time_symbol`` (FDTD: [E67]), leap-frog's ``w2`` where it has none: the
+    fully discrete scheme obeys ``sin^2(omega dt/2) = time_symbol(w2)/4``, ``w2 = (omega_s dt)^2``."""
+    f = getattr(cls, "time_symbol", None)
+    return w2 if f is None else f(w2, disc)
+
+
+def stable_w(cls, disc: Discretisation) -> float:
+    """The largest ``omega_s dt`` the method's time update is stable for (leap-frog: 2)."""
+    f = getattr(cls, "stable_w", None)
+    return 2.0 if f is None else f(disc)
+
+
 def omega_numerical(method: str, disc: Discretisation, kx, ky, c0: float) -> tuple[np.ndarray, np.ndarray]:
     """(omega of the fully discrete scheme, amplification per step) for wave vectors (kx, ky).
     Where the scheme is unstable omega is NaN and the amplification exceeds 1."""
-    K = get_method(method).symbol(np.asarray(kx, float), np.asarray(ky, float), disc)
+    cls = get_method(method)
+    K = cls.symbol(np.asarray(kx, float), np.asarray(ky, float), disc)
     w = c0 * np.hypot(K[0], K[1]) * disc.dt
-    stable = w <= 2.0
-    omega = np.where(stable, 2.0 / disc.dt * np.arcsin(np.minimum(w / 2, 1.0)), np.nan)
-    b = 2.0 - w**2
-    amp = np.where(stable, 1.0, np.abs((b - np.sqrt(np.maximum(b * b - 4, 0.0))) / 2))
+    W = time_symbol(cls, w**2, disc)  # sin^2(omega dt/2) = W/4
+    stable = (W >= 0.0) & (W <= 4.0) & (w <= stable_w(cls, disc))
+    omega = np.where(stable, 2.0 / disc.dt * np.arcsin(np.sqrt(np.clip(W, 0.0, 4.0)) / 2), np.nan)
+    b = 2.0 - W
+    s = np.sqrt(np.maximum(b * b - 4, 0.0))
+    amp = np.where(stable, 1.0, np.maximum(np.abs(b - s), np.abs(b + s)) / 2)
     return omega, amp
 
 
@@ -40,12 +56,14 @@ def phase_speed_ratio(method: str, disc: Discretisation, ppw, angle_deg: float =
 
 
 def cfl_limit(method: str, disc: Discretisation, n: int = 241) -> float:
-    """Largest stable Courant number: ``2 / max |K| dx`` over the Brillouin zone
+    """Largest stable Courant number: ``stable_w / max |K| dx`` over the Brillouin zone
+    (``stable_w`` = 2 for leap-frog)
     (the symbols are even in kx, ky, so the quarter ``[0, pi/dx]^2`` suffices)."""
     k = np.linspace(0.0, np.pi / disc.dx, n)
     KX, KY = np.meshgrid(k, k, indexing="ij")
-    K = get_method(method).symbol(KX, KY, disc)
-    return float(2.0 / (np.max(np.hypot(K[0], K[1])) * disc.dx))
+    cls = get_method(method)
+    K = cls.symbol(KX, KY, disc)
+    return float(stable_w(cls, disc) / (np.max(np.hypot(K[0], K[1])) * disc.dx))
 
 
 def plane_wave_wavenumber(method: str, disc: Discretisation, pw: PlaneWave) -> float:
@@ -70,6 +88,45 @@ def predicted_plane_wave_error(method: str, disc: Discretisation, pw: PlaneWave 
     return float(np.sqrt(np.mean(d**2)))
 
 
+def predicted_grid_pulse(method: str, disc: Discretisation, problem, t: float) -> tuple:
+    """The grid method's p' at time t (nearest step) from its symbol alone, for an initial
+    pressure pulse at rest: each Fourier mode of the sampled p'(x, 0) on the cell-centred
+    lattice runs the scheme's two-level recurrence ``p^{n+1} = 2 cos(theta) p^n - p^{n-1}``
+    (``4 sin^2(theta/2) = time_symbol``), started from ``p^0`` and the ``p^1`` that the
+    exact ``u(-dt/2)`` gives. Returns (X, Y, p_predicted, t_n): periodic, so valid while
+    the pulse stays clear of the domain's edges."""
+    cls = get_method(method)
+    xc, yc = problem.domain.lattice(disc.dx)
+    X, Y = np.meshgrid(xc, yc, indexing="ij")
+    p0 = np.fft.fft2(problem.exact(X, Y, 0.0).p)
+    kx = 2 * np.pi * np.fft.fftfreq(xc.size, disc.dx)
+    ky = 2 * np.pi * np.fft.fftfreq(yc.size, disc.dx)
+    KX, KY = np.meshgrid(kx, ky, indexing="ij")
+    c0, dt = problem.medium.c0, disc.dt
+    K = cls.symbol(KX, KY, disc)
+    z = (c0 * dt) ** 2 * (K[0] ** 2 + K[1] ** 2)
+    W = time_symbol(cls, z, disc)
+    theta = 2.0 * np.arcsin(np.sqrt(np.clip(W, 0.0, 4.0)) / 2)
+    om = c0 * np.hypot(KX, KY)
+    # p^1 - cos(theta) p^0 = -W/2 p^0 + dt c0^2 (K.k) sin(omega dt/2)/omega p^0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        lift = np.where(om > 0, dt * c0**2 * (K[0] * KX + K[1] * KY) * np.sin(0.5 * om * dt) / om,
+                        0.0)
+        b = np.where(theta > 0, (-0.5 * W + lift) / np.sin(theta), 0.0)
+    n = int(round(t / dt))
+    pn = p0 * (np.cos(n * theta) + b * np.sin(n * theta))
+    return X, Y, np.real(np.fft.ifft2(pn)), n * dt
+
+
+def predicted_pulse_error(method: str, disc: Discretisation, problem, t: float) -> float:
+    """eps_pre [E24] that the symbol alone predicts for the grid method on a pulse problem
+    (:func:`predicted_grid_pulse` against the exact p' over the problem's error region)."""
+    X, Y, p, tn = predicted_grid_pulse(method, disc, problem, t)
+    mask = problem.error_region(X.ravel(), Y.ravel(), tn)
+    ex = problem.exact(X.ravel()[mask], Y.ravel()[mask], tn).p
+    return float(np.sqrt(np.mean((p.ravel()[mask] - ex) ** 2)) / problem.amplitude)
+
+
 def with_h_ratio(disc: Discretisation, h_ratio: float) -> Discretisation:
     return replace(disc, h=h_ratio * disc.dx)
 
@@ -83,8 +140,9 @@ RUN_RATIOS = (1.2, 1.5, 2.0, 2.5, 3.0)
 RUN_SPACINGS = (0.03, 0.05, 0.065)
 
 
-def _disc(dx: float, h_ratio: float, cfl: float, kernel: str = "cubic", c0: float = 340.0):
-    return Discretisation.make(dx=dx, h=h_ratio * dx, dt=cfl * dx / c0, kernel=kernel)
+def _disc(dx: float, h_ratio: float, cfl: float, kernel: str = "cubic", c0: float = 340.0,
+          **options):
+    return Discretisation.make(dx=dx, h=h_ratio * dx, dt=cfl * dx / c0, kernel=kernel, **options)
 
 
 def phase_speed_table(cfls=(0.1, 0.35), angles=(0.0, 45.0)):
@@ -92,21 +150,34 @@ def phase_speed_table(cfls=(0.1, 0.35), angles=(0.0, 45.0)):
 
     ppw = np.geomspace(2.0, 60.0, 80)
     rows = []
-    cases = SPH_CASES + [("fdtd", "", 0.0)]
-    for method, kernel, hr in cases:
+    for method, kernel, hr in SPH_CASES:
         for cfl in cfls:
             disc = _disc(1.0, hr or 1.0, cfl, kernel or "cubic")
             for ang in angles:
                 c, amp = phase_speed_ratio(method, disc, ppw, ang, c0=340.0)
                 rows += [dict(method=method, kernel=kernel, h_ratio=hr, cfl=cfl, angle_deg=ang,
                               ppw=p, c_ratio=ci, amplification=a) for p, ci, a in zip(ppw, c, amp)]
+    for cfl in cfls:
+        for scheme, disc in _grid_forms(cfl):
+            for ang in angles:
+                c, amp = phase_speed_ratio("fdtd", disc, ppw, ang, c0=340.0)
+                rows += [dict(method=scheme, kernel="", h_ratio=0.0, cfl=cfl, angle_deg=ang,
+                              ppw=p, c_ratio=ci, amplification=a) for p, ci, a in zip(ppw, c, amp)]
     return pd.DataFrame(rows)
+
+
+def _grid_forms(cfl: float, dx: float = 1.0) -> list[tuple[str, Discretisation]]:
+    """(scheme label, discretisation) of fdtd's default and best-practice forms [E64]-[E66]."""
+    cls = get_method("fdtd")
+    return [(cls.scheme_label(opts), _disc(dx, 1.0, cfl, **opts))
+            for opts in ({}, *cls.best_forms)]
 
 
 def stability_table():
     import pandas as pd
 
-    rows = [dict(method="fdtd", kernel="", h_ratio=np.nan, cfl_max=cfl_limit("fdtd", _disc(1, 1, 0.1)))]
+    rows = [dict(method=scheme, kernel="", h_ratio=np.nan, cfl_max=cfl_limit("fdtd", disc))
+            for scheme, disc in _grid_forms(0.1)]
     for method in ("sph", "csph"):
         for kernel in ("cubic", "wendland"):
             for hr in RATIOS[::5]:
@@ -165,8 +236,9 @@ def figures(out, phase, pwt, measured) -> None:
     for ax, (method, kernel) in zip(axes, (("sph", "cubic"), ("sph", "wendland"), ("csph", "cubic"))):
         for hr, g in sel[(sel.method == method) & (sel.kernel == kernel)].groupby("h_ratio"):
             ax.semilogx(g.ppw, g.c_ratio, label=f"h/dx = {hr:g}")
-        f = sel[sel.method == "fdtd"]
-        ax.semilogx(f.ppw, f.c_ratio, "k--", label="fdtd (Yee)")
+        for scheme, ls in (("fdtd", "k--"), ("fdtd4", "k-."), ("fdtd4-dablain", "k:")):
+            f = sel[sel.method == scheme]
+            ax.semilogx(f.ppw, f.c_ratio, ls, label={"fdtd": "fdtd (Yee)"}.get(scheme, scheme))
         ax.axhline(1.0, color="0.6", lw=0.6)
         ax.set_title(f"{method}, {kernel} (C = 0.1, along x)")
         ax.set_xlabel("points per wavelength")

@@ -37,6 +37,8 @@ def run_bench(quick: bool = False, peers: bool = False) -> dict:
     fdtd_rate(500 if quick else 2000, 10 if quick else 20, r, peers, out)
     out["fdtd_roofline_fraction"] = (out["fdtd_cell_updates_per_s"] * BYTES_PER_CELL_UPDATE
                                      / bw[out["threads"]])
+    out["fdtd4_roofline_fraction"] = (out["fdtd4_cell_updates_per_s"] * BYTES_PER_CELL_UPDATE
+                                      / bw[out["threads"]])
     stage(2)
     sph_rates(200 if quick else 500, r, peers, out)
     stage(3)

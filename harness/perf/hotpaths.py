@@ -16,6 +16,7 @@ import numpy as np
 
 from methods import get_method, resolve_discretisation
 from methods.sph import ops as sph_ops
+from methods.fdtd import ops4
 from methods.fdtd.ops import yee_steps
 from methods.layouts import perturb, regular_lattice
 from methods.sph.neighbours import build_csr, cell_order
@@ -57,6 +58,26 @@ def fdtd_grid(n: int = 2000, steps: int = 10) -> Workload:
     none = np.zeros(0, np.int64)
     yee_steps(p, u, v, cu, cp, 1, none, none)
     return Workload("fdtd_step", lambda: yee_steps(p, u, v, cu, cp, steps, none, none),
+                    float(n * n * steps), "cell-updates")
+
+
+def fdtd4_grid(n: int = 2000, steps: int = 10) -> Workload:
+    """``steps`` leap-frog steps of the staggered (2,4) scheme [E64]-[E65] on an n x n grid at
+    Courant number 0.5 (the solver's own kernel and masks: (2,2) at the two outer cells)."""
+    rng = np.random.default_rng(0)
+    p = rng.standard_normal((n, n))
+    u, v = np.zeros((n + 1, n)), np.zeros((n, n + 1))
+    c0, rho0, dx = 340.0, 1.2, 0.01
+    dt = 0.5 * dx / c0
+    cu, cp = dt / (rho0 * dx), rho0 * c0**2 * dt / dx
+    i = np.arange(n)
+    m = ((i >= 2) & (i <= n - 3)) * 1.0
+    f, c = ops4.face_taps(m), ops4.cell_taps(m)
+    none = np.zeros(0, np.int64)
+    work = (np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1)))  # leap-frog: unused
+    ops4.steps4(p, u, v, cu, cp, f, f, c, c, 1, none, none, False, *work)
+    return Workload("fdtd4_step", lambda: ops4.steps4(p, u, v, cu, cp, f, f, c, c, steps, none,
+                                                      none, False, *work),
                     float(n * n * steps), "cell-updates")
 
 

@@ -1,9 +1,10 @@
 """The probes of ``harness bench``: each measures one rate on this machine.
 
 Rates are medians over rounds with the JIT warm. Reported: memory copy bandwidth (1 and all
-threads), FDTD cell-updates/s and its fraction of the streaming roofline (72 bytes a
-cell-update: velocity pass reads p, u, v and writes u, v; pressure pass reads p, u, v and writes
-p), SPH right-hand-side pair-visits/s, neighbour build, the published plane-wave case, the
+threads), FDTD cell-updates/s of (2,2) and (2,4) and their fractions of the streaming roofline
+(72 bytes a cell-update for both: velocity pass reads p, u, v and writes u, v; pressure pass
+reads p, u, v and writes p; (2,4)'s wider stencil reads the same arrays, its taps are a few
+rows), SPH right-hand-side pair-visits/s, neighbour build, the published plane-wave case, the
 growth of the cost per step with N (fit N^p per method), cold and warm start of the README's
 main command, peak resident bytes per point and allocations per step. ``--peers`` adds Devito
 and PySPH (extra ``peers``), timed in this process alternating with ours.
@@ -55,9 +56,12 @@ def fdtd_rate(n: int, steps: int, rounds: int, peers: bool, out: dict) -> None:
             runs["devito"] = devito_yee(n, steps, numba.get_num_threads()).run
         except Exception as exc:  # noqa: BLE001 - a peer that fails is reported, not fatal
             out["peers"]["devito"] = f"not run: {type(exc).__name__}: {exc}"
+    four = hp.fdtd4_grid(n, steps)
+    runs["order4"] = four.run
     m = medians(runs, rounds)
-    out["fdtd_grid"] = {"n": n, "steps": steps, "seconds": m["ours"]}
+    out["fdtd_grid"] = {"n": n, "steps": steps, "seconds": m["ours"], "seconds_order4": m["order4"]}
     out["fdtd_cell_updates_per_s"] = ours.work / m["ours"]
+    out["fdtd4_cell_updates_per_s"] = four.work / m["order4"]
     if "devito" in m:
         out["devito_cell_updates_per_s"] = ours.work / m["devito"]
         out["fdtd_vs_devito_ratio"] = m["devito"] / m["ours"]

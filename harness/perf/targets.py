@@ -52,6 +52,7 @@ def render(out: dict) -> str:
     more = [["copy bandwidth (GB/s)", ", ".join(f"{v / g:.1f} on {k} thread(s)" for k, v in bw.items())],
             ["FDTD cell-updates/s", f"{out['fdtd_cell_updates_per_s']:.3e} on "
              f"{out['fdtd_grid']['n']}^2, {out['fdtd_grid']['steps']} steps"],
+            ["FDTD (2,4) cell-updates/s", _fmt(out.get("fdtd4_cell_updates_per_s"))],
             ["Devito cell-updates/s", _fmt(out.get("devito_cell_updates_per_s"))],
             ["SPH RHS pair-visits/s, regular / 10 % perturbed / 1 thread",
              f"{out['sph_pair_visits_per_s']:.3e} / {out['sph_pair_visits_per_s_perturbed']:.3e}"

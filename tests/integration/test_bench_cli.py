@@ -93,6 +93,10 @@ def test_bench_render_of_the_committed_result(capsys):
                                                   / data["devito_cell_updates_per_s"])
     bw = data["copy_bandwidth_bytes_per_s"][str(data["threads"])]
     assert data["fdtd_roofline_fraction"] == approx(data["fdtd_cell_updates_per_s"] * 72 / bw)
+    if "fdtd4_cell_updates_per_s" in data:  # (2,4), measured since the fourth-order issue
+        assert data["fdtd4_cell_updates_per_s"] == approx(g["n"] ** 2 * g["steps"]
+                                                          / g["seconds_order4"])
+        assert data["fdtd4_roofline_fraction"] == approx(data["fdtd4_cell_updates_per_s"] * 72 / bw)
     assert data["neighbour_build_vs_pysph_ratio"] == approx(data["pysph_all_lists_s"]
                                                             / data["neighbour_build_s"])
     rate = data["sph_pair_visits_per_s"]

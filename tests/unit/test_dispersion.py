@@ -117,6 +117,16 @@ def test_command_writes_tables_and_figures(tmp_path):
     yee = 2 * np.arcsin(fd.cfl * np.sqrt(s2)) / (fd.cfl * k)  # sin(w dt/2)^2 = C^2 sum sin^2
     np.testing.assert_allclose(fd.c_ratio, yee, rtol=1e-10)
     assert (fd.amplification == 1).all()
+    # (2,4) [E64] with leap-frog and with the time correction [E66]: 4 sin^2(w dt/2) = W
+    s4 = lambda q: 9 / 8 * np.sin(q / 2) - 1 / 24 * np.sin(3 * q / 2)  # noqa: E731
+    for scheme, corrected in (("fdtd4", False), ("fdtd4-dablain", True)):
+        f4 = ph[ph.method == scheme]
+        assert len(f4) == 2 * 2 * 80
+        a, k = np.radians(f4.angle_deg), 2 * np.pi / f4.ppw
+        w2 = (2 * f4.cfl) ** 2 * (s4(k * np.cos(a)) ** 2 + s4(k * np.sin(a)) ** 2)
+        W = w2 * (1 - w2 / 12) if corrected else w2
+        np.testing.assert_allclose(f4.c_ratio, 2 * np.arcsin(np.sqrt(W) / 2) / (f4.cfl * k),
+                                   rtol=1e-10, err_msg=scheme)
     for (method, hr, cfl, ang), g in ph[(ph.kernel == "cubic")].groupby(
             ["method", "h_ratio", "cfl", "angle_deg"]):
         if hr not in (1.44, 2.0):
@@ -129,6 +139,8 @@ def test_command_writes_tables_and_figures(tmp_path):
                                    err_msg=f"{method} h/dx={hr} C={cfl} angle={ang}")
     st = pd.read_csv(tmp_path / "stability.csv")
     assert st[st.method == "fdtd"].cfl_max.iloc[0] == pytest.approx(1 / math.sqrt(2), rel=1e-12)
+    for scheme, limit in (("fdtd4", 6 / (7 * math.sqrt(2))), ("fdtd4-dablain", 3 * math.sqrt(6) / 7)):
+        assert st[st.method == scheme].cfl_max.iloc[0] == pytest.approx(limit, rel=1e-12)
     q = np.linspace(0, np.pi, 121)
     KX, KY = np.meshgrid(q, q, indexing="ij")
     for method in ("sph", "csph"):
