@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from problems import PROBLEMS
+from problems import PROBLEMS, Problem
 from problems.exceptions import UsageError
 
 from .common import floats
@@ -77,14 +77,20 @@ def exact_table(problem, x: np.ndarray, y: np.ndarray, times: list[float]) -> pd
     return pd.concat(parts, ignore_index=True)
 
 
-def cmd_exact(args) -> int:
-    if args.problem not in PROBLEMS:
-        raise UsageError(f"unknown problem {args.problem!r}; valid choices: {', '.join(PROBLEMS)}")
-    cls = PROBLEMS.get(args.problem)
+def build_problem(name: str, items: list[str] | None) -> tuple[Problem, dict]:
+    """The problem ``--problem NAME --param k=v ...`` names, and the parameters given."""
+    if name not in PROBLEMS:
+        raise UsageError(f"unknown problem {name!r}; valid choices: {', '.join(PROBLEMS)}")
+    cls = PROBLEMS.get(name)
+    params = parse_params(cls, items)
     try:
-        problem = cls(**parse_params(cls, args.param))
+        return cls(**params), params
     except (TypeError, ValueError) as exc:
-        raise UsageError(f"{args.problem}: {exc}") from None
+        raise UsageError(f"{name}: {exc}") from None
+
+
+def cmd_exact(args) -> int:
+    problem, _ = build_problem(args.problem, args.param)
     x, y = parse_points(args.points)
     times = args.times if args.times else list(problem.output_times)
     if any(not (math.isfinite(t) and t >= 0) for t in times):

@@ -13,6 +13,15 @@ PALETTE = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F
 DIVERGING = "RdBu_r"
 #: sequential colour map for error magnitudes
 SEQUENTIAL = "viridis"
+#: markers of outside codes' points (``harness score``), one per label, drawn black and large:
+#: never a method's style, so a reader tells them from the suite's own at a glance
+SCORED_MARKERS = ("*", "P", "X", "h", "D", "p")
+
+
+def scored_style(k: int) -> dict:
+    """matplotlib style of the k-th outside code in a figure."""
+    return {"color": "k", "marker": SCORED_MARKERS[k % len(SCORED_MARKERS)], "ms": 11,
+            "mec": "k", "mfc": "#F0E442", "lw": 1.4, "ls": "-", "zorder": 5}
 
 
 def pyplot():

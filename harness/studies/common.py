@@ -7,6 +7,7 @@ import pandas as pd
 
 from methods import get_method, resolve_discretisation
 
+from ..output import style
 from ..output.tables import layout_label
 from ..study.spec import CaseSpec
 
@@ -147,6 +148,20 @@ def line_styles(method: str) -> dict:
         if method in getattr(cls, "scheme_styles", {}):
             return dict(cls.scheme_styles[method])
     return {}
+
+
+def draw_scored(ax, points: pd.DataFrame, x: str, y: str, annotate_dx: bool = False) -> None:
+    """Outside codes' points (``harness score``: columns label, dx and the ``x`` and ``y``
+    columns) on a log-log axis, one line per label in the scored style; points without a
+    value of x or y (no --dx given, no probes scored) are left out."""
+    pts = points.dropna(subset=[x, y])
+    for k, (label, g) in enumerate(pts.groupby("label", sort=False)):
+        g = g.sort_values(x)
+        ax.loglog(g[x], g[y], **style.scored_style(k), label=f"{label} (scored)")
+        for row in (g.itertuples() if annotate_dx else ()):
+            if pd.notna(row.dx):
+                ax.annotate(f"{row.dx:g}", (getattr(row, x), getattr(row, y)), fontsize=7,
+                            textcoords="offset points", xytext=(5, -9), color="k")
 
 
 def dash(delta: float) -> str:

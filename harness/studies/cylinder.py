@@ -23,7 +23,7 @@ from ..analysis.fits import loglog_slope
 from ..output import style
 from ..output.tables import fmt_e, layout_label, markdown, write_table
 from ..study.spec import CaseSpec, Study, StudyData
-from .common import (cost_cell, dash, line_styles, media_choices, runs_problem,
+from .common import (cost_cell, dash, draw_scored, line_styles, media_choices, runs_problem,
                      seconds_to_reach, solver_seconds, wall_label, wall_layouts)
 
 LEVELS = {"particle": (0.1, 0.05, 0.025), "grid": (0.1, 0.05, 0.025, 0.0125, 0.00625)}
@@ -258,7 +258,10 @@ def _courant_check(last: pd.DataFrame) -> pd.DataFrame:
     return pd.concat([ref[keys], chk[keys]]).sort_values(["method", "treatment", "cfl"])
 
 
-def _figures(main: pd.DataFrame, out, title: str = "cylinder") -> list[str]:
+def _figures(main: pd.DataFrame, out, title: str = "cylinder",
+             extra: pd.DataFrame | None = None) -> list[str]:
+    """The probe error against dx and against cost; ``extra``: outside points (label, dx,
+    wall_s, probe_rms) drawn in the scored style."""
     plt = style.pyplot()
     files = []
     for x_col, name, xlabel in (("dx", f"{title}_error_dx", "dx (m)"),
@@ -272,6 +275,8 @@ def _figures(main: pd.DataFrame, out, title: str = "cylinder") -> list[str]:
                   "consistent": "D"}.get(g.treatment.iloc[0], "x")
             ax.loglog(g[x_col], g[METRIC], ":" if lay == "fitted" else dash(d),
                       color=line_styles(m).get("color"), marker=mk, ms=4, label=label)
+        if extra is not None:
+            draw_scored(ax, extra, x_col, METRIC, annotate_dx=x_col == "wall_s")
         ax.set_xlabel(xlabel)
         ax.set_ylabel("probe error (RMS over 6 <= c0 t <= 10, / peak)")
         ax.set_title(f"{title}: " + ("probe error against dx" if x_col == "dx"
@@ -282,6 +287,15 @@ def _figures(main: pd.DataFrame, out, title: str = "cylinder") -> list[str]:
         ax.legend(fontsize=6, ncol=2)
         files += [p.name for p in style.save(fig, out / name, ("png", "svg"))]
     return files
+
+
+def scored_figures(rows: pd.DataFrame, extra: pd.DataFrame, out,
+                   setup: Setup = RIGID) -> list:
+    """The study's probe error against dx and against cost from its rows, with the outside
+    points ``extra`` added (``harness score --study``), into ``out``."""
+    s = summarise(rows, setup)
+    main = s[(s.t == s.t.max()) & (s.block == "dx")]
+    return [out / f for f in _figures(main, out, setup.title, extra)]
 
 
 def _kept(data: StudyData, dx: float, setup: Setup = RIGID) -> list[tuple[str, dict]]:
@@ -358,4 +372,4 @@ def _maps(data: StudyData, problem, setup: Setup = RIGID) -> list[str]:
 
 STUDY = Study("cylinder", "the CAA workshop's pulse scattered by a rigid cylinder: methods x wall "
               "treatments x layouts against dx, probe histories, accuracy against cost", cases,
-              report)
+              report, scored_figures=scored_figures, scored_metric=METRIC)

@@ -11,7 +11,7 @@ from __future__ import annotations
 from functools import partial
 
 from ..study.spec import Study
-from .cylinder import Setup, cases, report
+from .cylinder import METRIC, Setup, cases, report, scored_figures
 
 FLUID = Setup(problem="fluid-cylinder", option="media_option", title="fluid-cylinder",
               what="form", exact_eqs="[E54]-[E56]",
@@ -21,4 +21,5 @@ FLUID = Setup(problem="fluid-cylinder", option="media_option", title="fluid-cyli
 
 STUDY = Study("fluid-cylinder", "the workshop pulse scattered by a penetrable cylinder: methods "
               "x momentum forms x layouts against dx, probe histories, accuracy against cost",
-              partial(cases, setup=FLUID), partial(report, setup=FLUID))
+              partial(cases, setup=FLUID), partial(report, setup=FLUID),
+              scored_figures=partial(scored_figures, setup=FLUID), scored_metric=METRIC)

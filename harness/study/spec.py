@@ -72,6 +72,12 @@ class Study:
     methods: tuple[str, ...] | None = None
     #: other studies whose records the report reads, from the same results tree
     reads: tuple[str, ...] = ()
+    #: ``(rows, extra, out) -> paths``: the study's accuracy-cost and error-against-dx figures
+    #: from its ``runs.csv`` rows with outside points ``extra`` added (``harness score``);
+    #: None: eps_pre's plane (:func:`harness.studies.cost.scored_figures`)
+    scored_figures: Callable[..., list] | None = None
+    #: the error those figures plot: eps_pre (fields) or probe_rms (probe histories)
+    scored_metric: str = "eps_pre"
 
     def cases(self, quick: bool, methods: tuple[str, ...] | None = None) -> list[CaseSpec]:
         """The study's cases. ``make_cases`` takes ``(quick, methods)``, or ``(quick)`` for a
