@@ -124,7 +124,10 @@ def test_probe_errors_measure_a_one_percent_offset_exactly():
     xy = np.array(list(pb.probes.values()))
     exact = pb.exact_history(xy[:, 0], xy[:, 1], t)
     peak = probe_peaks(pb)
-    assert np.all(peak >= np.max(np.abs(exact), axis=1))
+    # the finer grid's peak is the larger, up to round-off where both grids hold the time of
+    # the maximum (the window's ends: probe C), each computed by a matrix product of its own
+    # shape (seen on an AMD EPYC: equal to 8 digits, the coarse one 1 ulp above)
+    assert np.all(peak >= np.max(np.abs(exact), axis=1) * (1 - 1e-13))
     for off, want in ((0.0, 0.0), (0.01, 0.01)):
         series = ProbeSeries(xy[:, 0], xy[:, 1], steps, exact + off * peak[:, None], steps.size)
         row, arrays = probe_errors(pb, series, dt)
