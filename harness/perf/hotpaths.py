@@ -47,33 +47,31 @@ class Workload:
     unit: str
 
 
-def fdtd_grid(n: int = 2000, steps: int = 10) -> Workload:
-    """``steps`` Yee steps [E17]-[E18] on an n x n float64 grid at Courant number 0.5."""
-    rng = np.random.default_rng(0)
-    p = rng.standard_normal((n, n))
+def _grid_fields(n: int) -> tuple:
+    """A random p' on an n x n float64 grid, zero faces, and the update coefficients at
+    Courant number 0.5 (c0 340, rho0 1.2, dx 0.01)."""
+    p = np.random.default_rng(0).standard_normal((n, n))
     u, v = np.zeros((n + 1, n)), np.zeros((n, n + 1))
     c0, rho0, dx = 340.0, 1.2, 0.01
     dt = 0.5 * dx / c0
-    cu, cp = dt / (rho0 * dx), rho0 * c0**2 * dt / dx
-    none = np.zeros(0, np.int64)
+    return p, u, v, dt / (rho0 * dx), rho0 * c0**2 * dt / dx, np.zeros(0, np.int64)
+
+
+def fdtd_grid(n: int = 2000, steps: int = 10) -> Workload:
+    """``steps`` Yee steps [E17]-[E18] on an n x n float64 grid at Courant number 0.5."""
+    p, u, v, cu, cp, none = _grid_fields(n)
     yee_steps(p, u, v, cu, cp, 1, none, none)
     return Workload("fdtd_step", lambda: yee_steps(p, u, v, cu, cp, steps, none, none),
                     float(n * n * steps), "cell-updates")
 
 
 def fdtd4_grid(n: int = 2000, steps: int = 10) -> Workload:
-    """``steps`` leap-frog steps of the staggered (2,4) scheme [E64]-[E65] on an n x n grid at
-    Courant number 0.5 (the solver's own kernel and masks: (2,2) at the two outer cells)."""
-    rng = np.random.default_rng(0)
-    p = rng.standard_normal((n, n))
-    u, v = np.zeros((n + 1, n)), np.zeros((n, n + 1))
-    c0, rho0, dx = 340.0, 1.2, 0.01
-    dt = 0.5 * dx / c0
-    cu, cp = dt / (rho0 * dx), rho0 * c0**2 * dt / dx
+    """``steps`` leap-frog steps of the staggered (2,4) scheme [E64]-[E65] on the same grid
+    (the solver's own kernel and masks: (2,2) at the two outer cells)."""
+    p, u, v, cu, cp, none = _grid_fields(n)
     i = np.arange(n)
     m = ((i >= 2) & (i <= n - 3)) * 1.0
     f, c = ops4.face_taps(m), ops4.cell_taps(m)
-    none = np.zeros(0, np.int64)
     work = (np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1)))  # leap-frog: unused
     ops4.steps4(p, u, v, cu, cp, f, f, c, c, 1, none, none, False, *work)
     return Workload("fdtd4_step", lambda: ops4.steps4(p, u, v, cu, cp, f, f, c, c, steps, none,
