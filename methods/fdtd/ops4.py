@@ -23,6 +23,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from .ops import copy_rows
+
 C24 = 1.0 / 24.0
 
 
@@ -153,14 +155,14 @@ def steps4(p, u, v, cu, cp, fx, fy, cx, cy, nsteps, copy_src, copy_dst, dablain,
         q = p
         if dablain:
             velocity4(p, tu, tv, cu, fx, fy, 0.0)
-            _copy_rows(tu, copy_src, copy_dst)
+            copy_rows(tu, copy_src, copy_dst)
             pressure4(ph, p, tu, tv, cp, cx, cy, 1.0 / 12.0)
-            _copy_rows(ph, copy_src, copy_dst)
+            copy_rows(ph, copy_src, copy_dst)
             q = ph
         velocity4(q, u, v, cu, fx, fy, 1.0)
-        _copy_rows(u, copy_src, copy_dst)
+        copy_rows(u, copy_src, copy_dst)
         pressure4(p, p, u, v, cp, cx, cy, 1.0)
-        _copy_rows(p, copy_src, copy_dst)
+        copy_rows(p, copy_src, copy_dst)
 
 
 @njit(cache=True)
@@ -171,18 +173,12 @@ def steps4_walls(p, u, v, gu, gv, Au, Av, cpv, sx, sy, nsteps, copy_src, copy_ds
         q = p
         if dablain:
             velocity4_walls(p, tu, tv, gu, gv, sx, sy, 0.0)
-            _copy_rows(tu, copy_src, copy_dst)
+            copy_rows(tu, copy_src, copy_dst)
             pressure4_walls(ph, p, tu, tv, Au, Av, cpv, sx, sy, 1.0 / 12.0)
-            _copy_rows(ph, copy_src, copy_dst)
+            copy_rows(ph, copy_src, copy_dst)
             q = ph
         velocity4_walls(q, u, v, gu, gv, sx, sy, 1.0)
-        _copy_rows(u, copy_src, copy_dst)
+        copy_rows(u, copy_src, copy_dst)
         pressure4_walls(p, p, u, v, Au, Av, cpv, sx, sy, 1.0)
-        _copy_rows(p, copy_src, copy_dst)
+        copy_rows(p, copy_src, copy_dst)
 
-
-@njit(cache=True)
-def _copy_rows(a, copy_src, copy_dst):
-    for k in range(copy_dst.size):
-        for i in range(a.shape[0]):
-            a[i, copy_dst[k]] = a[i, copy_src[k]]

@@ -214,29 +214,27 @@ class FDTD(Method):
         cells of one medium: never within two cells of the domain's edge, a solid, a cut cell
         or an interface) as per-face and per-cell taps; work arrays of [E66]."""
         nx, ny = self.p.shape
-        if self.order == 4 and not self.weighted:
-            mx = _inner(nx) * 1.0
-            my = _inner(ny) * 1.0
+        if not self.weighted:  # (2,2) with the time correction: every mask 0, Yee's taps
+            mx = _inner(nx) * float(self.order == 4)
+            my = _inner(ny) * float(self.order == 4)
             self.fx, self.fy = ops4.face_taps(mx), ops4.face_taps(my)
             self.cx, self.cy = ops4.cell_taps(mx), ops4.cell_taps(my)
-            fallback = ~(mx[:, None] * my[None, :]).astype(bool)
+            fallback = ~(mx[:, None] * my[None, :]).astype(bool) if self.order == 4 else None
         elif self.order == 4:
             self.sx = _row_mask(self.regular, _inner(nx)[:, None])
             self.sy = _row_mask(self.regular.T, _inner(ny)[:, None]).T.copy()
-            fluid = self.cpv > 0
-            fallback = fluid & ((self.sx == 0) | (self.sy == 0))
-        else:  # (2,2) with the time correction: every mask 0, the taps are Yee's
-            z = np.zeros((nx, ny))
-            self.sx = self.sy = z
-            self.fx, self.fy = ops4.face_taps(np.zeros(nx)), ops4.face_taps(np.zeros(ny))
-            self.cx, self.cy = ops4.cell_taps(np.zeros(nx)), ops4.cell_taps(np.zeros(ny))
-            fallback = np.zeros((nx, ny), bool)
-        self.info["n_fallback_cells"] = int(np.count_nonzero(fallback))
+            fallback = (self.cpv > 0) & ((self.sx == 0) | (self.sy == 0))
+        else:
+            self.sx = self.sy = np.zeros((nx, ny))
+            fallback = None
+        self.info["n_fallback_cells"] = 0 if fallback is None else int(np.count_nonzero(fallback))
         self.tu, self.tv = np.zeros_like(self.u), np.zeros_like(self.v)
         self.ph = np.zeros_like(self.p)
-        self.four = True
 
-    four = False
+    @property
+    def four(self) -> bool:
+        """Whether the (2,4) kernels run: fourth order in space, or the time correction."""
+        return self.order == 4 or self.dablain
 
     def _velocity(self, u: np.ndarray, v: np.ndarray, p: np.ndarray | None = None) -> None:
         p = self.p if p is None else p
