@@ -36,11 +36,42 @@ def levels_for(method: str, levels: dict[str, tuple[float, ...]]) -> tuple[float
 PUBLISHED_FORMS = {"csph": {"correction": "cspm"}}
 
 
+def forms_of(method: str, published: bool = True) -> list[dict]:
+    """The option sets a comparison runs of one method: its defaults, then (``published``) its
+    published form (:data:`PUBLISHED_FORMS`), then its best forms (the method's
+    ``best_forms``, e.g. fourth-order FDTD [E64]-[E66])."""
+    out = [{}]
+    if published and method in PUBLISHED_FORMS:
+        out.append(dict(PUBLISHED_FORMS[method]))
+    return out + [dict(f) for f in getattr(get_method(method), "best_forms", ())]
+
+
 def with_published_forms(methods: tuple[str, ...]) -> list[tuple[str, dict]]:
-    """(method, options) of each method on its defaults, then the published forms
-    (:data:`PUBLISHED_FORMS`) of the methods that have one."""
+    """(method, options) of each method on its defaults, then the published and best forms
+    (:func:`forms_of`) of the methods that have them."""
     return ([(m, {}) for m in methods]
-            + [(m, dict(PUBLISHED_FORMS[m])) for m in methods if m in PUBLISHED_FORMS])
+            + [(m, o) for m in methods for o in forms_of(m)[1:]])
+
+
+def form_levels(method: str, options: dict, levels: tuple[float, ...]) -> tuple[float, ...]:
+    """A study's dx levels for one form of a method: a best form (``best_forms``) skips the
+    finest level of a series of four or more. That level costs eight to ten times all the
+    coarser ones together (2D, dt ~ dx), and a fourth-order form is below every target of
+    the studies one level before it; three levels remain for its order fit."""
+    best = [dict(f) for f in getattr(get_method(method), "best_forms", ())]
+    if dict(options) not in best or len(levels) < 4:
+        return tuple(levels)
+    return tuple(dx for dx in levels if dx != min(levels))
+
+
+def is_grid(row) -> bool:
+    """Whether a (summary) row is of a grid method (its registered ``method_class`` where
+    :func:`by_scheme` renamed the method to its scheme)."""
+    name = getattr(row, "method_class", None) or row.method
+    try:
+        return get_method(name).family == "grid"
+    except ValueError:
+        return False
 
 
 def convergence_cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
@@ -51,7 +82,7 @@ def convergence_cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
     else:
         levels = {"particle": (0.24, 0.12, 0.06, 0.04), "grid": (0.24, 0.12, 0.06, 0.03, 0.015)}
     return [gaussian_case(m, dx, delta, **opts) for m, opts in with_published_forms(methods)
-            for delta in layouts_for(m) for dx in levels_for(m, levels)]
+            for delta in layouts_for(m) for dx in form_levels(m, opts, levels_for(m, levels))]
 
 
 def wall_layouts(method: str, seeds, deltas) -> list[tuple[str, float, int]]:
@@ -68,7 +99,7 @@ def wall_layouts(method: str, seeds, deltas) -> list[tuple[str, float, int]]:
 
 def wall_label(row) -> str:
     """``method treatment, layout`` of a wall-study row (cut / grid / fitted / 5% ...)."""
-    lay = {"regular": "cut" if row.method != "fdtd" else "grid", "fitted": "fitted"}.get(
+    lay = {"regular": "grid" if is_grid(row) else "cut", "fitted": "fitted"}.get(
         row.layout, layout_label(row.delta))
     return f"{row.method} {row.treatment}, {lay}"
 
@@ -129,14 +160,26 @@ def scheme_of(row: dict) -> str:
     return label(opts) if label else row["method"]
 
 
-def by_scheme(rows: pd.DataFrame) -> pd.DataFrame:
+def by_scheme(rows: pd.DataFrame, families: tuple[str, ...] | None = None) -> pd.DataFrame:
     """The rows with ``method`` replaced by the scheme each ran (:func:`scheme_of`), so that
     a study's tables and figures show each form of a method as its own line; the registered
-    method stays in ``method_class``."""
+    method stays in ``method_class``. ``families``: rename only the rows of methods of these
+    families (where a study shows the other methods' forms in a column of their own)."""
     out = rows.copy()
     out.insert(out.columns.get_loc("method") + 1, "method_class", out["method"])
-    out["method"] = [scheme_of(r) for r in rows.to_dict("records")] if len(rows) else []
+    if not len(rows):
+        return out
+    recs = rows.to_dict("records")
+    out["method"] = [scheme_of(r) if families is None or _family(r["method"]) in families
+                     else r["method"] for r in recs]
     return out
+
+
+def _family(method: str) -> str | None:
+    try:
+        return get_method(method).family
+    except ValueError:  # a record of a method no longer registered
+        return None
 
 
 def line_styles(method: str) -> dict:

@@ -2,7 +2,8 @@
 for every method x layout, with the fitted exponent p of time ~ N^p (docs/usage.md).
 
 The cases span the convergence study's methods and layouts, sph and csph from 1e4 to 1.6e5
-particles (dx 0.32-0.08), fdtd from 1.8e4 to 2.6e6 cells (dx 0.24-0.02), up to the first output
+particles (dx 0.32-0.08), fdtd (each of its best forms too) from 1.8e4 to 2.6e6 cells
+(dx 0.24-0.02), up to the first output
 time t0 = 0.02 s (time per step does not depend on t). They
 run serially in one process with the JIT warm, never inside a parallel sweep; a stored record
 from a parallel run is not reused for timing.
@@ -17,7 +18,7 @@ from ..study.spec import Study, StudyData
 from ..analysis.fits import loglog_slope
 from ..output.tables import layout_label, markdown, write_table
 from ..study.spec import CaseSpec
-from .common import dash, gaussian_case, layouts_for, levels_for, line_styles
+from .common import by_scheme, dash, forms_of, gaussian_case, layouts_for, levels_for, line_styles
 
 PHASES = ("setup", "neighbour", "step")
 T0 = 0.02
@@ -30,10 +31,11 @@ def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
         levels = {"particle": (0.32, 0.24, 0.16, 0.12, 0.08), "grid": (0.24, 0.12, 0.06, 0.03, 0.02)}
     out = []
     for m in methods:
-        for d in layouts_for(m):
-            for dx in levels_for(m, levels):
-                c = gaussian_case(m, dx, d)
-                out.append(CaseSpec(c.problem, c.method, c.disc, (T0,)))
+        for opts in forms_of(m, published=False):
+            for d in layouts_for(m):
+                for dx in levels_for(m, levels):
+                    c = gaussian_case(m, dx, d, **opts)
+                    out.append(CaseSpec(c.problem, c.method, c.disc, (T0,)))
     return out
 
 
@@ -71,7 +73,7 @@ def exponents(tt: pd.DataFrame) -> pd.DataFrame:
 
 
 def report(data: StudyData) -> list[str]:
-    tt = timing_table(data.rows)
+    tt = timing_table(by_scheme(data.rows))
     lines = [[x.method, x.layout_label, f"{x.dx:g}", x.n_points, x.steps, f"{x.wall_setup_s:.3f}",
               f"{x.wall_neighbour_s:.3f}", f"{x.wall_step_s:.3f}", f"{x.s_per_step * 1e3:.3f}",
               f"{x.point_updates_per_s:.3e}"] for x in tt.itertuples()]

@@ -23,8 +23,9 @@ from ..analysis.fits import loglog_slope
 from ..output import style
 from ..output.tables import fmt_e, layout_label, markdown, write_table
 from ..study.spec import CaseSpec, Study, StudyData
-from .common import (cost_cell, dash, draw_scored, line_styles, media_choices, runs_problem,
-                     seconds_to_reach, solver_seconds, wall_label, wall_layouts)
+from .common import (by_scheme, cost_cell, dash, draw_scored, form_levels, forms_of,
+                     line_styles, media_choices, runs_problem, seconds_to_reach, solver_seconds,
+                     wall_label, wall_layouts)
 
 LEVELS = {"particle": (0.1, 0.05, 0.025), "grid": (0.1, 0.05, 0.025, 0.0125, 0.00625)}
 FIGURE_DX = 0.05  # D/20: the workshop figure and the maps
@@ -109,31 +110,33 @@ def cases(quick: bool, methods: tuple[str, ...], setup: Setup = RIGID) -> list[C
         if choices is None:
             continue  # a method without walls (media) has no place in this study
         option, treatments = choices
-        levels = q["levels"][cls.family]
-        for tr in treatments:
-            opt = {option: tr} if option else {}
-            for dx in levels:
-                for lay, d, s in setup.layouts(m, q["seeds"], q["deltas"]):
-                    keep = dx == q["figure_dx"] and lay != "perturbed"
-                    out.append(CaseSpec(setup.problem, m, {"dx": dx, "layout": lay, "delta": d,
-                                                           "seed": s, **opt,
-                                                           "cfl": CFL[cls.family]},
-                                        times=every if keep else every[-1:],
-                                        tags={"treatment": tr, "block": "dx"},
-                                        capture="pressure_grid" if keep else ""))
-            if setup.check_cfl is not None:
-                out.append(CaseSpec(setup.problem, m, {"dx": q["figure_dx"],
-                                                       "layout": "regular", **opt,
-                                                       "cfl": setup.check_cfl},
-                                    times=every[-1:], tags={"treatment": tr, "block": "cfl"}))
+        for form in forms_of(m, published=False):
+            levels = form_levels(m, form, q["levels"][cls.family])
+            for tr in treatments:
+                opt = {option: tr, **form} if option else dict(form)
+                for dx in levels:
+                    for lay, d, s in setup.layouts(m, q["seeds"], q["deltas"]):
+                        # maps and histories: each method's default form
+                        keep = dx == q["figure_dx"] and lay != "perturbed" and not form
+                        out.append(CaseSpec(setup.problem, m, {"dx": dx, "layout": lay,
+                                                               "delta": d, "seed": s, **opt,
+                                                               "cfl": CFL[cls.family]},
+                                            times=every if keep else every[-1:],
+                                            tags={"treatment": tr, "block": "dx"},
+                                            capture="pressure_grid" if keep else ""))
+                if setup.check_cfl is not None:
+                    out.append(CaseSpec(setup.problem, m, {"dx": q["figure_dx"],
+                                                           "layout": "regular", **opt,
+                                                           "cfl": setup.check_cfl},
+                                        times=every[-1:], tags={"treatment": tr, "block": "cfl"}))
     return out
 
 
 def summarise(rows: pd.DataFrame, setup: Setup = RIGID) -> pd.DataFrame:
     """Mean (and sample std) over seeds per method x treatment x layout x dx x C x output time
     of the probe errors [E44], eps_pre, energy and wall seconds; failed seeds are counted."""
-    keys = ["block", "method", "treatment", "layout", "delta", "dx", "cfl", "t"]
-    r = rows.copy()
+    keys = ["block", "method", "method_class", "treatment", "layout", "delta", "dx", "cfl", "t"]
+    r = by_scheme(rows, families=("grid",))  # particle forms: the treatment column
     for c in ("energy_rel", METRIC, "probe_max", "probe_rms_A", "probe_rms_B", "probe_rms_C"):
         if c not in r:
             r[c] = np.nan
@@ -300,7 +303,7 @@ def scored_figures(rows: pd.DataFrame, extra: pd.DataFrame, out,
 
 def _kept(data: StudyData, dx: float, setup: Setup = RIGID) -> list[tuple[str, dict]]:
     """(label, arrays) of the stored regular and fitted cases at dx, in case order."""
-    r = data.rows
+    r = by_scheme(data.rows, families=("grid",))
     keep = r[(r.status == "done") & (r.block == "dx") & np.isclose(r.dx, dx)
              & (r.layout != "perturbed")].drop_duplicates("case")
     out = []
@@ -347,7 +350,8 @@ def _workshop_figure(data: StudyData, problem, setup: Setup = RIGID) -> list[str
 
 def _maps(data: StudyData, problem, setup: Setup = RIGID) -> list[str]:
     """p' at c0 t = 6, 8, 10 of each method and treatment at D/20 (cut lattice / grid)."""
-    kept = [(lab, a) for lab, a in _kept(data, _figure_dx(data), setup) if "fitted" not in lab]
+    kept = [(lab, a) for lab, a in _kept(data, _figure_dx(data), setup)
+            if "fitted" not in lab and "map_0" in a]  # the forms that kept their maps
     if not kept:
         return []
     plt = style.pyplot()

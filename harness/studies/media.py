@@ -21,8 +21,8 @@ from ..analysis.fits import loglog_slope
 from ..output import style
 from ..output.tables import fmt_e, layout_label, markdown, write_table
 from ..study.spec import CaseSpec, Study, StudyData
-from .common import (cost_cell, dash, line_styles, media_choices, runs_problem,
-                     seconds_to_reach, solver_seconds)
+from .common import (by_scheme, cost_cell, dash, form_levels, forms_of, is_grid, line_styles,
+                     media_choices, runs_problem, seconds_to_reach, solver_seconds)
 
 #: (contrast, interface angle phi, incidence) -> levels; oblique incidence (20 degrees, below
 #: the moderate contrast's critical angle 41.8; beyond air-water's 13.4) on the aligned interface
@@ -66,8 +66,8 @@ def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
             cls = get_method(m)
             cfl = STRESS_CFL.get((contrast, cls.family), CFL[cls.family])
             finer = q["finer"].get(contrast, ()) if cls.family == "grid" else ()
-            for disc, form in _forms(m):
-                for dx in levels + finer:
+            for disc, form in _forms(m) + _best_forms(m):
+                for dx in form_levels(m, disc, levels + finer):
                     seeds = q["seeds"] if dx != levels[-1] else q["seeds"][:1]
                     lays = [("regular", 0.0, 0)]
                     if "perturbed" in cls.layouts:
@@ -97,14 +97,22 @@ def _forms(method: str) -> list[tuple[dict, str]]:
     return [({option: f} if option else {}, f) for f in forms]
 
 
+def _best_forms(method: str) -> list[tuple[dict, str]]:
+    """The method's best forms (``best_forms``, e.g. fourth-order FDTD), each on the
+    baseline of its media forms."""
+    base = _forms(method)[0]
+    return [(dict(base[0], **o), base[1]) for o in forms_of(method, published=False)[1:]]
+
+
 def _case(params: dict, method: str, form: str, block: str, disc: dict) -> CaseSpec:
     return CaseSpec("interface", method, disc, problem_params=params,
                     tags={**params, "form": form, "block": block}, capture="interface")
 
 
 def _label(row) -> str:
-    lay = layout_label(row.delta) if row.method != "fdtd" else "grid"
-    return f"{row.method} {row.form}, {lay}" if row.method != "fdtd" else "fdtd, grid"
+    if is_grid(row):
+        return f"{row.method}, grid"
+    return f"{row.method} {row.form}, {layout_label(row.delta)}"
 
 
 def measured(data: StudyData) -> pd.DataFrame:
@@ -130,7 +138,7 @@ def measured(data: StudyData) -> pd.DataFrame:
 
 
 def summarise(data: StudyData) -> pd.DataFrame:
-    r = data.rows[data.rows.block == "dx"].copy()
+    r = by_scheme(data.rows[data.rows.block == "dx"], families=("grid",))
     r["wall_s"] = solver_seconds(r)
     m = measured(data)
     if len(m):
@@ -141,7 +149,7 @@ def summarise(data: StudyData) -> pd.DataFrame:
             r[c] = np.nan
     r["R_rel"] = r.R / r.R_exact - 1
     r["T_rel"] = r["T"] / r.T_exact - 1
-    keys = G + ["method", "form", "layout", "delta", "dx", "t"]
+    keys = G + ["method", "method_class", "form", "layout", "delta", "dx", "t"]
     g = r.groupby(keys, sort=False)
     out = g.agg(n_seeds=("seed", "size"), n_failed=("eps_pre", lambda s: int(s.isna().sum())),
                 eps_pre=("eps_pre", "mean"),
@@ -270,9 +278,9 @@ def spurious(s: pd.DataFrame) -> pd.DataFrame:
     last = s[s.t == s.groupby(G).t.transform("max")].copy()
     last["layout_name"] = [layout_label(d) for d in last.delta]
     out = []
-    keys = G + ["method", "layout_name", "dx"]
-    for (c, phi, inc, m, lay, dx), g in last.groupby(keys, sort=False):
-        forms = media_choices(m)[1]
+    keys = G + ["method", "method_class", "layout_name", "dx"]
+    for (c, phi, inc, m, cls, lay, dx), g in last.groupby(keys, sort=False):
+        forms = media_choices(cls)[1]
         if len(forms) < 2:
             continue
         err = dict(zip(g.form, g.interface_error))
@@ -332,10 +340,9 @@ def _profiles(data: StudyData) -> list[str]:
     """p' along the interface normal at both output times, moderate contrast, phi 0, regular
     layouts at PROFILE_DX (the quick variant: its finest level): the spurious interface
     pressure in view."""
-    r = data.rows[(data.rows.status == "done") & (data.rows.block == "dx")
-                  & (data.rows.contrast == "moderate")
-                  & (data.rows.phi == 0.0) & (data.rows.incidence == 0.0)
-                  & (data.rows.layout == "regular")]
+    r = by_scheme(data.rows, families=("grid",))
+    r = r[(r.status == "done") & (r.block == "dx") & (r.contrast == "moderate")
+          & (r.phi == 0.0) & (r.incidence == 0.0) & (r.layout == "regular")]
     if not len(r):
         return []
     dx = PROFILE_DX if np.isclose(r.dx, PROFILE_DX).any() else r.dx.min()

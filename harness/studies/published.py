@@ -24,7 +24,7 @@ from ..output.tables import fmt_e, layout_label, markdown, write_table
 from ..study.report import load_rows
 from ..study.spec import CaseSpec, Study, StudyData
 from ..study.store import CaseStore
-from .common import PUBLISHED_FORMS, by_scheme, gaussian_case
+from .common import PUBLISHED_FORMS, by_scheme, forms_of, gaussian_case, is_grid
 
 #: the studies whose records the comparison reads, from the same results tree
 READS = ("table9", "taguchi", "sweep-cfl", "sweep-ratio", "sweep-dx")
@@ -50,7 +50,8 @@ def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
     dxs, ratios, widths = ((0.24,), (1.2, 2.0), (10.0,)) if quick else ((0.12, 0.06), RATIOS,
                                                                          HALF_WIDTHS)
     particles = _schemes(methods)
-    grids = [("fdtd", {})] if "fdtd" in methods else []
+    # fdtd, and its best forms as extra rows beside the published FDTD
+    grids = [("fdtd", o) for o in forms_of("fdtd", published=False)] if "fdtd" in methods else []
     out = [gaussian_case(m, dx, h_ratio=q, **o) for dx in dxs for m, o in particles for q in ratios]
     for dx in dxs:
         for m, o in particles + grids:
@@ -193,7 +194,9 @@ def sensitivity(own: pd.DataFrame, t9: pd.DataFrame | None) -> pd.DataFrame:
     parts = [by_scheme(own)]
     if t9 is not None:
         base = by_scheme(t9)
-        parts.append(base[(base.delta == 0) & base.method.isin(["sph", "cspm", "fdtd"])])
+        keep = base.method.isin(["sph", "cspm"]) | np.array([is_grid(x) for x in base.itertuples()],
+                                                            bool)
+        parts.append(base[(base.delta == 0) & keep])
     r = pd.concat(parts, ignore_index=True)
     r["half_width"] = [_half_width(x) for x in r.case_params]
     pt = pub.table9()
@@ -201,12 +204,12 @@ def sensitivity(own: pd.DataFrame, t9: pd.DataFrame | None) -> pd.DataFrame:
     out = []
     for x in r.itertuples():
         time = next((k for k, v in TIMES.items() if abs(v - x.t) < 1e-9), None)
-        pm = "fdtd" if x.method == "fdtd" else "sph_corrective"
+        pm = "fdtd" if is_grid(x) else "sph_corrective"
         p = pt[(pt.method == pm) & (pt.time == time) & np.isclose(pt.dx, x.dx)]
         for norm in NORMS:
             v = getattr(x, norm)
             out.append(dict(scheme=x.method, time=time, dx=x.dx,
-                            h_ratio=x.h_ratio if x.method != "fdtd" else math.nan,
+                            h_ratio=math.nan if is_grid(x) else x.h_ratio,
                             half_width=x.half_width, norm=norm, ours=v,
                             published=p.eps_pre.iloc[0] if len(p) else math.nan,
                             ratio=_ratio(v, p.eps_pre.iloc[0]) if len(p) else math.nan))

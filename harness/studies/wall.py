@@ -19,8 +19,8 @@ from ..analysis.fits import loglog_slope
 from ..output import style
 from ..output.tables import fmt_e, markdown, write_table
 from ..study.spec import CaseSpec, Study, StudyData
-from .common import (cost_cell, dash, line_styles, seconds_to_reach, solver_seconds,
-                     wall_label, wall_layouts)
+from .common import (by_scheme, cost_cell, dash, form_levels, forms_of, line_styles,
+                     seconds_to_reach, solver_seconds, wall_label, wall_layouts)
 
 THETA, THETAS = 30.0, (0.0, 15.0, 45.0)
 LEVELS = {"particle": (0.24, 0.12, 0.06, 0.03), "grid": (0.24, 0.12, 0.06, 0.03, 0.015)}
@@ -34,9 +34,10 @@ QUICK = dict(levels={"particle": (0.48, 0.32), "grid": (0.48, 0.32, 0.24)}, midd
 TARGETS = (1e-2, 3e-3)
 
 
-def _case(method, option, treatment, dx, layout, delta, seed, theta, block, capture=""):
+def _case(method, option, treatment, dx, layout, delta, seed, theta, block, capture="",
+          opts=None):
     return CaseSpec("wall", method, {"dx": dx, "layout": layout, "delta": delta, "seed": seed,
-                                     option: treatment},
+                                     option: treatment, **(opts or {})},
                     problem_params={"theta": theta},
                     tags={"treatment": treatment, "theta": theta, "block": block},
                     capture=capture)
@@ -52,25 +53,29 @@ def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
         if not hasattr(cls, "wall_option"):
             continue  # a method without walls has no place in this study
         option, treatments = cls.wall_option
-        levels = q["levels"][cls.family]
-        for tr in treatments:
-            for dx in levels:
-                finest = dx == min(levels) and not quick and cls.family != "grid"
-                seeds = FINEST_SEEDS if finest else q["seeds"]
-                for lay, d, s in wall_layouts(m, seeds, q["deltas"]):
-                    cap = "wall_error" if dx == min(levels) and lay == "regular" else ""
-                    out.append(_case(m, option, tr, dx, lay, d, s, THETA, "dx", cap))
-            for th in q["thetas"]:
-                for lay, d, s in wall_layouts(m, q["seeds"], q["deltas"]):
-                    out.append(_case(m, option, tr, q["middle"], lay, d, s, th, "theta"))
+        for opts in forms_of(m, published=False):
+            levels = form_levels(m, opts, q["levels"][cls.family])
+            for tr in treatments:
+                for dx in levels:
+                    finest = dx == min(levels) and not quick and cls.family != "grid"
+                    seeds = FINEST_SEEDS if finest else q["seeds"]
+                    for lay, d, s in wall_layouts(m, seeds, q["deltas"]):
+                        # the error maps: each method's default form at its finest level
+                        cap = ("wall_error" if dx == min(levels) and lay == "regular"
+                               and not opts else "")
+                        out.append(_case(m, option, tr, dx, lay, d, s, THETA, "dx", cap, opts))
+                for th in q["thetas"]:
+                    for lay, d, s in wall_layouts(m, q["seeds"], q["deltas"]):
+                        out.append(_case(m, option, tr, q["middle"], lay, d, s, th, "theta",
+                                         "", opts))
     return out
 
 
 def summarise(rows: pd.DataFrame) -> pd.DataFrame:
     """Mean (and sample std) over seeds of eps_pre, energy and wall seconds per method x
     treatment x layout x dx x theta x output time; diverged or failed seeds are counted."""
-    keys = ["method", "treatment", "layout", "delta", "dx", "theta", "t"]
-    r = rows.copy()
+    keys = ["method", "method_class", "treatment", "layout", "delta", "dx", "theta", "t"]
+    r = by_scheme(rows)
     if "energy_rel" not in r:
         r["energy_rel"] = np.nan
     r["wall_s"] = solver_seconds(r)  # as harness plot-cost counts them
@@ -187,7 +192,7 @@ def _figures(s: pd.DataFrame, out) -> list[str]:
 
 
 def _maps(data: StudyData) -> list[str]:
-    r = data.rows
+    r = by_scheme(data.rows)
     keep = r[(r.status == "done") & (r.layout == "regular") & (r.theta == THETA)]
     cases = []
     for (m, tr), g in keep.groupby(["method", "treatment"], sort=False):
