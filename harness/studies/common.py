@@ -55,11 +55,11 @@ def with_published_forms(methods: tuple[str, ...]) -> list[tuple[str, dict]]:
 
 def form_levels(method: str, options: dict, levels: tuple[float, ...]) -> tuple[float, ...]:
     """A study's dx levels for one form of a method: a best form (``best_forms``) skips the
-    finest level of a series of four or more. That level costs eight to ten times all the
-    coarser ones together (2D, dt ~ dx), and a fourth-order form is below every target of
-    the studies one level before it; three levels remain for its order fit."""
+    finest level of a series of three or more. That level costs eight to ten times all the
+    coarser ones together (2D, dt ~ dx); the full studies keep three or more levels for the
+    form's order fit (the quick ones two)."""
     best = [dict(f) for f in getattr(get_method(method), "best_forms", ())]
-    if dict(options) not in best or len(levels) < 4:
+    if dict(options) not in best or len(levels) < 3:
         return tuple(levels)
     return tuple(dx for dx in levels if dx != min(levels))
 
