@@ -122,11 +122,16 @@ def measured(data: StudyData) -> pd.DataFrame:
     largest error within two smoothing lengths of the interface, from the stored captures."""
     r = data.rows[data.rows.status == "done"].drop_duplicates(["case", "t"])
     out = []
+    problems = {}  # one per parameter set: a problem's set-up bounds its error region
     for x in r.itertuples():
         if not data.store.npz_path(x.case).exists():
             continue
         a = data.store.arrays(x.case)
-        pb = get_problem("interface", contrast=x.contrast, phi=x.phi, incidence=x.incidence)
+        params = (x.contrast, x.phi, x.incidence)
+        if params not in problems:
+            problems[params] = get_problem("interface", contrast=x.contrast, phi=x.phi,
+                                           incidence=x.incidence)
+        pb = problems[params]
         i = int(np.argmin([abs(a[f"t_{k}"][0] - x.t_actual) for k in range(len(pb.output_times))]))
         pk = a[f"peaks_{i}"]
         out.append(dict(case=x.case, t=x.t, R=pk[0, 0] / pb.A, R_sampled=pk[1, 0] / pb.A,

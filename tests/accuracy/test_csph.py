@@ -193,8 +193,30 @@ def run(method, dx, t_out, **kw):
     return m, out
 
 
+def _energy_history(layout: str, delta: float, diffusion=None) -> tuple[object, list[float]]:
+    """csph (default form) on the Gaussian pulse at dx 0.12, seed 1, to 0.045 s: the method
+    and E(t)/E(0) - 1 at t = 0.005, 0.010, ..., 0.045."""
+    g = GaussianPulse()
+    m = get_method("csph")(g, resolve_discretisation(g, dx=0.12, layout=layout, delta=delta,
+                                                     seed=1, diffusion=diffusion))
+    e0 = m.energy()
+    rel = []
+    for t in np.linspace(0.005, 0.045, 9):
+        m.advance_to(t)
+        rel.append(m.energy() / e0 - 1)
+    return m, rel
+
+
+@pytest.fixture(scope="module")
+def long_runs() -> dict:
+    """The default form's energy histories on the regular and the 10 % layout (shared by the
+    bound test and the test that the diffusion is needed)."""
+    return {(lay, d): _energy_history(lay, d) for lay, d in (("regular", 0.0),
+                                                             ("perturbed", 0.10))}
+
+
 @pytest.mark.parametrize("layout, delta", [("regular", 0.0), ("perturbed", 0.10)])
-def test_long_run_energy_bounded(layout, delta):
+def test_long_run_energy_bounded(layout, delta, long_runs):
     """The default (consistent) form on the Gaussian pulse to 0.045 s at dx 0.12, C 0.1 (the
     front reaches the free edges at 0.047 s; without the diffusion the 10 % layout grows by
     then, see test_consistent_pair_needs_its_diffusion). Growth bound: E(t)/E(0) - 1 <= 1e-3,
@@ -202,14 +224,7 @@ def test_long_run_energy_bounded(layout, delta):
     rises by no more than 1e-4 of E(0). Loss bound: the diffusion is a fourth-order
     hyperdiffusion, its damping O(delta h^3 k^4 c0 t) per unit energy; 3 % at dx 0.06 scales
     with h^3 to 24 % at dx 0.12 (results/csph_forms has the measured losses)."""
-    g = GaussianPulse()
-    m = get_method("csph")(g, resolve_discretisation(g, dx=0.12, layout=layout, delta=delta,
-                                                     seed=1))
-    e0 = m.energy()
-    rel = []
-    for t in np.linspace(0.005, 0.045, 9):
-        m.advance_to(t)
-        rel.append(m.energy() / e0 - 1)
+    m, rel = long_runs[(layout, delta)]
     print(f"csph {layout} dx=0.12: E/E0-1 = {np.round(rel, 6).tolist()}, {m.info}")
     assert max(rel) <= 1e-3
     assert np.all(np.diff(rel) <= 1e-4)
@@ -219,20 +234,14 @@ def test_long_run_energy_bounded(layout, delta):
     assert m.info["corrected_fraction"] == pytest.approx((1 - 2 * 3 / 267) ** 2, abs=0.01)
 
 
-def test_consistent_pair_needs_its_diffusion():
+def test_consistent_pair_needs_its_diffusion(long_runs):
     """Without the density diffusion the consistent pair grows on a perturbed layout (its
     non-adjoint part feeds particle noise): more energy at 0.045 s than at the start, where
-    the stabilised run has less. dx 0.12, 10 %."""
-    g = GaussianPulse()
-    out = {}
-    for nu in (0.0, None):
-        m = get_method("csph")(g, resolve_discretisation(g, dx=0.12, layout="perturbed",
-                                                         delta=0.1, seed=0, diffusion=nu))
-        e0 = m.energy()
-        m.advance_to(0.045)
-        out[nu] = m.energy() / e0 - 1
-    print(f"E(0.045)/E(0) - 1: delta 0 {out[0.0]:.4f}, delta 0.1 {out[None]:.4f}")
-    assert out[0.0] > 1e-2 and out[None] < 0
+    the stabilised run (the bound test's) has less. dx 0.12, 10 %, seed 1."""
+    _, free = _energy_history("perturbed", 0.10, diffusion=0.0)
+    stabilised = long_runs[("perturbed", 0.10)][1]
+    print(f"E(0.045)/E(0) - 1: delta 0 {free[-1]:.4f}, delta 0.1 {stabilised[-1]:.4f}")
+    assert free[-1] > 1e-2 and stabilised[-1] < 0
 
 
 def test_adjoint_forms_conserve_energy():

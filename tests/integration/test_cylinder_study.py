@@ -37,6 +37,8 @@ def test_quick_cylinder_study_has_every_combination(quick_cylinder):
     assert np.allclose(last.probe_rms, last[["probe_rms_A", "probe_rms_B", "probe_rms_C"]].max(axis=1))
     s = pd.read_csv(quick_cylinder / "cylinder.csv")
     orders = pd.read_csv(quick_cylinder / "orders.csv")
+    assert {f"{m} {tr}, grid" for m in ("fdtd", "fdtd4", "fdtd4-dablain")
+            for tr in ("conformal", "staircase")} <= set(orders.label)
     for o in orders.itertuples():  # the fit, recomputed from the summary
         g = s[(s.label == o.label) & (s.block == "dx") & np.isclose(s.t, s.t.max())].sort_values("dx")
         assert o.order_probe_rms == pytest.approx(

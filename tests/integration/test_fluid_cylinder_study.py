@@ -32,7 +32,8 @@ def test_quick_fluid_cylinder_study_has_every_combination(quick_fluid_cylinder):
     assert np.isfinite(last.eps_pre).all() and np.isfinite(last.probe_rms).all()
     assert (last.probe_rms <= last.probe_max).all()
     s = pd.read_csv(out / "fluid-cylinder.csv")
-    assert set(s.label) >= {"fdtd, grid", "sph number-density, regular", "csph consistent, 10%"}
+    assert set(s.label) >= {"fdtd, grid", "fdtd4, grid", "fdtd4-dablain, grid",
+                            "sph number-density, regular", "csph consistent, 10%"}
     # the penetrable disc scatters less than the rigid one: the exact histories differ
     ex = pd.read_csv(out / "exact_probes.csv")
     from problems import get_problem

@@ -27,6 +27,7 @@ def test_quick_media_study_has_every_combination(quick_media):
     # a run that diverges is a result, recorded with where and when; none fails otherwise
     assert set(rows.status) <= {"done", "diverged"}
     s = pd.read_csv(quick_media / "media.csv")
+    assert {"fdtd", "fdtd4", "fdtd4-dablain"} <= set(s.method)  # FDTD's best forms beside Yee
     fd = s[(s.method == "fdtd") & (s.t == s.groupby(["contrast", "phi"]).t.transform("max"))]
     assert np.isfinite(fd.R).all() and np.isfinite(fd["T"]).all()
     assert (np.sign(fd.R) == np.sign(fd.R_exact)).all()

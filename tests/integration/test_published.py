@@ -127,9 +127,11 @@ def test_sweeps_and_sensitivity(quick_published):
     sens = pd.read_csv(quick_published / "sensitivity.csv")
     # the quick runs (dx 0.24) have no published cell; table9's regular cells do
     base = sens[np.isclose(sens.dx, 0.12) & np.isclose(sens.half_width, 16.0)]
-    assert set(base.scheme) == {"sph", "cspm", "fdtd"} and base.ratio.notna().all()
+    # fdtd's best forms are extra rows, each against the published FDTD cell
+    assert set(base.scheme) == {"sph", "cspm", "fdtd", "fdtd4", "fdtd4-dablain"}
+    assert base.ratio.notna().all()
     quick = sens[np.isclose(sens.dx, 0.24)]
-    assert len(quick) == 7 * 2 * 3 and quick.ratio.isna().all()  # 7 cases x 2 times x 3 norms
+    assert len(quick) == 9 * 2 * 3 and quick.ratio.isna().all()  # 9 cases x 2 times x 3 norms
     assert "Not compared" not in (quick_published / "summary.md").read_text()
 
 

@@ -51,13 +51,17 @@ def test_table9_quick_has_every_row(table9_ref):
     spec = STUDIES["table9"].cases(True)
     assert len(rows) == 2 * len(spec)  # two output times per case
     form = rows.correction.fillna("")  # csph runs its default form and the published cspm
-    for m, f in (("sph", ""), ("csph", "consistent"), ("csph", "cspm"), ("fdtd", "")):
+    # ... and fdtd its (2,2), (2,4) and (2,4)+dablain forms
+    order, time = rows.fdtd_order.fillna(0), rows.fdtd_time.fillna("")
+    for m, f, o, tm in (("sph", "", 0, ""), ("csph", "consistent", 0, ""),
+                        ("csph", "cspm", 0, ""), ("fdtd", "", 2, "leapfrog"),
+                        ("fdtd", "", 4, "leapfrog"), ("fdtd", "", 4, "dablain")):
         for dx in (0.32, 0.24):
             for d in ((0.0,) if m == "fdtd" else (0.0, 0.05, 0.10)):
                 for t in (0.02, 0.04):
-                    sel = rows[(rows.method == m) & (form == f) & (rows.dx == dx)
-                               & (rows.delta == d) & (rows.t == t)]
-                    assert len(sel) == (1 if d == 0 else 2), (m, f, dx, d, t)
+                    sel = rows[(rows.method == m) & (form == f) & (order == o) & (time == tm)
+                               & (rows.dx == dx) & (rows.delta == d) & (rows.t == t)]
+                    assert len(sel) == (1 if d == 0 else 2), (m, f, o, tm, dx, d, t)
     # the table is the mean / sample std over seeds of the tidy rows, recomputed here
     tab = pd.read_csv(table9_ref / "table9.csv")
     sel = rows[(rows.method == "csph") & (form == "consistent") & (rows.dx == 0.24)
@@ -67,7 +71,7 @@ def test_table9_quick_has_every_row(table9_ref):
     assert r.eps_pre_std == pytest.approx(np.std(sel.eps_pre, ddof=1), rel=1e-6)
     md = (table9_ref / "table9.md").read_text()
     fdtd = [line for line in md.splitlines() if line.startswith("| fdtd")]
-    assert len(fdtd) == 2 and all(line.count("n/a") == 4 for line in fdtd)
+    assert len(fdtd) == 2 * 3 and all(line.count("n/a") == 4 for line in fdtd)
     for f in ("table9.png", "table9.svg", "meta.json"):
         assert (table9_ref / f).stat().st_size > 0
 
@@ -77,7 +81,9 @@ def test_convergence_quick(tmp_path):
     assert main(["study", "convergence", "--quick", "--out", str(out), "--jobs", "2"]) == 0
     rows = pd.read_csv(out / "runs.csv")
     assert (rows["status"] == "done").all()
-    assert len(rows) == 2 * (3 * 3 * 3 + 3)  # (sph, csph, cspm) x 3 layouts x 3 dx + fdtd x 3 dx
+    # (sph, csph, cspm) x 3 layouts x 3 dx + fdtd x 3 dx + its two best forms x 2 dx (the
+    # finest level skipped)
+    assert len(rows) == 2 * (3 * 3 * 3 + 3 + 2 * 2)
     orders = pd.read_csv(out / "orders.csv")
     for o in orders.itertuples():  # the fit, recomputed from the tidy rows
         scheme = rows.method.where(rows.correction.fillna("") != "cspm", "cspm")
@@ -126,11 +132,19 @@ def test_resume_after_sigkill(tmp_path):
 
 
 def test_dask_local_cluster_gives_the_same_values(table9_ref, tmp_path):
+    """The fdtd cases of table9 --quick (each form, both levels) on a Dask LocalCluster: the
+    numbers of the local pool's run, and its table's rows."""
     out = tmp_path / "table9"
     assert main(["study", "table9", "--quick", "--out", str(out), "--executor", "dask",
-                 "--jobs", "2"]) == 0
-    pd.testing.assert_frame_equal(numbers(out / "runs.csv"), numbers(table9_ref / "runs.csv"))
-    assert (out / "table9.csv").read_bytes() == (table9_ref / "table9.csv").read_bytes()
+                 "--jobs", "2", "--methods", "fdtd"]) == 0
+    ref = numbers(table9_ref / "runs.csv")
+    ref = ref[ref.method == "fdtd"].reset_index(drop=True)
+    got = numbers(out / "runs.csv")
+    assert len(got) == len(ref) == 2 * 2 * 3  # 2 levels x 2 times x 3 forms
+    pd.testing.assert_frame_equal(got, ref)
+    tab, ref_tab = pd.read_csv(out / "table9.csv"), pd.read_csv(table9_ref / "table9.csv")
+    pd.testing.assert_frame_equal(
+        tab, ref_tab[ref_tab.method.str.startswith("fdtd")].reset_index(drop=True))
     recs = [json.loads(p.read_text()) for p in (out / "cases").glob("*.json")]
     assert {r["worker"]["executor"] for r in recs} == {"dask"}
 

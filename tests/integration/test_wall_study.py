@@ -33,6 +33,9 @@ def test_quick_wall_study_has_every_combination(quick_wall):
     assert np.allclose(fd.energy_rel, 1.0, atol=1e-12)  # the weighted Yee energy is exact
     orders = pd.read_csv(quick_wall / "orders.csv")
     s = pd.read_csv(quick_wall / "wall.csv")
+    # FDTD's best forms run beside Yee, each its own line (issue 30)
+    assert {f"{m} {tr}, grid" for m in ("fdtd", "fdtd4", "fdtd4-dablain")
+            for tr in ("conformal", "staircase")} <= set(orders.label)
     for o in orders.itertuples():  # the fit, recomputed from the summary
         g = s[(s.label == o.label) & (s.t == o.t) & (s.theta == 30.0)].sort_values("dx")
         assert o.order == pytest.approx(np.polyfit(np.log(g.dx), np.log(g.eps_pre), 1)[0],
