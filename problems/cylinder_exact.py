@@ -169,10 +169,10 @@ def radial_table(spec: Spectrum, r: np.ndarray, tau: float) -> np.ndarray:
     wp = np.ascontiguousarray(w * (spec.omega * np.cos(spec.omega * tau))[:, None])
     ws = np.ascontiguousarray(w * np.sin(spec.omega * tau)[:, None])
     out = np.zeros((r.size, spec.K + 1, 7))
-    for s in range(0, r.size, 64):
-        rr = np.ascontiguousarray(r[s:s + 64])
+    for s in range(0, r.size, 256):  # blocks bound the Bessel arrays' memory
+        rr = np.ascontiguousarray(r[s:s + 256])
         ck.radial_modes(rr, spec.omega, wp, ws, spec.sphi, spec.cphi, spec.kmax,
-                        *_bessel01(rr, spec.omega), spec.K, out[s:s + 64])
+                        *_bessel01(rr, spec.omega), spec.K, out[s:s + 256])
     return out
 
 

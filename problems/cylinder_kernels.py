@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 BIG = 1e250
 
@@ -102,7 +102,7 @@ def psi_derivs(x, J, Y, ky, sphi, cphi, kmax, out):
         out[k, 3] = ddd
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def radial_modes(r, omega, wp, ws, sphi, cphi, kmax, j0, j1, y0, y1, K, out):
     """Per-mode radial functions at radii r [E40]: for each r_i and mode k accumulate over the
     omega nodes j (weights wp = w omega cos(omega tau) G, ws = w sin(omega tau) G)
@@ -113,10 +113,10 @@ def radial_modes(r, omega, wp, ws, sphi, cphi, kmax, j0, j1, y0, y1, K, out):
     omega_j r_i, shape (len(r), len(omega))."""
     nr = r.size
     nw = omega.size
-    J = np.empty(K + 2)
-    Y = np.empty(K + 2)
-    ps = np.empty((K + 1, 4))
-    for i in range(nr):
+    for i in prange(nr):  # radii are independent: each sums over omega in the same order
+        J = np.empty(K + 2)
+        Y = np.empty(K + 2)
+        ps = np.empty((K + 1, 4))
         for j in range(nw):
             km = kmax[j]
             if km < 0:
