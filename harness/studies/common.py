@@ -78,7 +78,7 @@ def convergence_cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
     """Every method (and published form) x layout over at least 4 dx levels from 0.24
     (seed 0); grids down to 0.015."""
     if quick:
-        levels = {"particle": (0.4, 0.32, 0.24), "grid": (0.24, 0.12, 0.06)}
+        levels = {"particle": (0.48, 0.4, 0.32), "grid": (0.24, 0.12, 0.06)}
     else:
         levels = {"particle": (0.24, 0.12, 0.06, 0.04), "grid": (0.24, 0.12, 0.06, 0.03, 0.015)}
     return [gaussian_case(m, dx, delta, **opts) for m, opts in with_published_forms(methods)

@@ -12,7 +12,7 @@ from .common import DELTAS, by_scheme, gaussian_case, layouts_for, methods_in, w
 
 
 def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
-    dxs, seeds = ((0.32, 0.24), range(2)) if quick else ((0.12, 0.06), range(5))
+    dxs, seeds = ((0.4, 0.32), range(2)) if quick else ((0.12, 0.06), range(5))
     return [gaussian_case(m, dx, delta, seed, **opts) for dx in dxs
             for m, opts in with_published_forms(methods)
             for delta in layouts_for(m) for seed in (seeds if delta else (0,))]

@@ -56,7 +56,7 @@ def test_table9_quick_has_every_row(table9_ref):
     for m, f, o, tm in (("sph", "", 0, ""), ("csph", "consistent", 0, ""),
                         ("csph", "cspm", 0, ""), ("fdtd", "", 2, "leapfrog"),
                         ("fdtd", "", 4, "leapfrog"), ("fdtd", "", 4, "dablain")):
-        for dx in (0.32, 0.24):
+        for dx in (0.4, 0.32):
             for d in ((0.0,) if m == "fdtd" else (0.0, 0.05, 0.10)):
                 for t in (0.02, 0.04):
                     sel = rows[(rows.method == m) & (form == f) & (order == o) & (time == tm)
@@ -64,9 +64,9 @@ def test_table9_quick_has_every_row(table9_ref):
                     assert len(sel) == (1 if d == 0 else 2), (m, f, o, tm, dx, d, t)
     # the table is the mean / sample std over seeds of the tidy rows, recomputed here
     tab = pd.read_csv(table9_ref / "table9.csv")
-    sel = rows[(rows.method == "csph") & (form == "consistent") & (rows.dx == 0.24)
+    sel = rows[(rows.method == "csph") & (form == "consistent") & (rows.dx == 0.32)
                & (rows.delta == 0.10) & (rows.t == 0.04)]
-    r = tab[(tab.method == "csph") & (tab.dx == 0.24) & (tab.delta == 0.10) & (tab.t == 0.04)].iloc[0]
+    r = tab[(tab.method == "csph") & (tab.dx == 0.32) & (tab.delta == 0.10) & (tab.t == 0.04)].iloc[0]
     assert r.eps_pre_mean == pytest.approx(np.mean(sel.eps_pre), rel=1e-9)
     assert r.eps_pre_std == pytest.approx(np.std(sel.eps_pre, ddof=1), rel=1e-6)
     md = (table9_ref / "table9.md").read_text()
