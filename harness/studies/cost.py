@@ -1,5 +1,5 @@
-"""The accuracy-cost plane: eps_pre [E24] against wall-clock seconds, one curve per method x
-layout and one panel per problem, from the ``runs.csv`` of any studies (``harness plot-cost``).
+"""The accuracy-cost plane: eps_pre [E24] against wall-clock seconds, one curve per scheme
+(each form of a method, e.g. fdtd4) x layout and one panel per problem, from the ``runs.csv`` of any studies (``harness plot-cost``).
 
 Each case counts once, at its last output time, and costs its solver's wall seconds to it:
 set-up (with the exact initial fields), neighbour search and stepping, not the evaluation of
@@ -17,7 +17,7 @@ import pandas as pd
 
 from ..output import style
 from ..output.tables import layout_label
-from .common import dash, draw_scored, line_styles, solver_seconds
+from .common import by_scheme, dash, draw_scored, line_styles, solver_seconds
 
 
 def load_costs(dirs: list[Path]) -> pd.DataFrame:
@@ -39,7 +39,7 @@ def load_costs(dirs: list[Path]) -> pd.DataFrame:
 def costs_of(rows: pd.DataFrame) -> pd.DataFrame:
     """:func:`load_costs` of a study's rows already read."""
     r = rows[rows["status"] == "done"].drop_duplicates(subset=["case", "t"])
-    r = r[r["t"] == r.groupby("case")["t"].transform("max")].copy()
+    r = by_scheme(r[r["t"] == r.groupby("case")["t"].transform("max")])  # a form, a curve
     r["wall_s"] = solver_seconds(r)
     keys = ["problem", "method", "delta", "dx"]
     out = (r.groupby(keys, sort=False)
