@@ -16,6 +16,7 @@ import pytest
 from harness.cli import main
 from harness.study.store import CaseStore
 from harness.studies import STUDIES
+from harness.studies.common import by_scheme
 from harness.study.report import report_study
 from harness.study.runner import run_study
 from harness.study.spec import CaseSpec, Study
@@ -85,8 +86,8 @@ def test_convergence_quick(tmp_path):
     # finest level skipped)
     assert len(rows) == 2 * (3 * 3 * 3 + 3 + 2 * 2)
     orders = pd.read_csv(out / "orders.csv")
+    scheme = by_scheme(rows).method  # cspm, fdtd4, fdtd4-dablain: forms of csph and fdtd
     for o in orders.itertuples():  # the fit, recomputed from the tidy rows
-        scheme = rows.method.where(rows.correction.fillna("") != "cspm", "cspm")
         g = rows[(scheme == o.method) & (rows.delta == o.delta) & (rows.t == o.t)]
         slope = np.polyfit(np.log(g.dx), np.log(g.eps_pre), 1)[0]
         assert o.order == pytest.approx(slope, rel=1e-8)
@@ -141,10 +142,13 @@ def test_dask_local_cluster_gives_the_same_values(table9_ref, tmp_path):
     ref = ref[ref.method == "fdtd"].reset_index(drop=True)
     got = numbers(out / "runs.csv")
     assert len(got) == len(ref) == 2 * 2 * 3  # 2 levels x 2 times x 3 forms
-    pd.testing.assert_frame_equal(got, ref)
+    others = sorted(set(ref.columns) - set(got.columns))  # the particle methods' columns
+    assert ref[others].isna().all().all()
+    pd.testing.assert_frame_equal(got, ref[got.columns], check_dtype=False)
     tab, ref_tab = pd.read_csv(out / "table9.csv"), pd.read_csv(table9_ref / "table9.csv")
     pd.testing.assert_frame_equal(
-        tab, ref_tab[ref_tab.method.str.startswith("fdtd")].reset_index(drop=True))
+        tab, ref_tab[ref_tab.method.str.startswith("fdtd")].reset_index(drop=True),
+        check_dtype=False)
     recs = [json.loads(p.read_text()) for p in (out / "cases").glob("*.json")]
     assert {r["worker"]["executor"] for r in recs} == {"dask"}
 
