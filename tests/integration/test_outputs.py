@@ -14,6 +14,7 @@ import pytest
 
 from harness.cli import main
 from harness.output import style
+from harness.studies.common import by_scheme
 from harness.study.case import run_case
 from methods import resolve_discretisation
 from problems import GaussianPulse
@@ -79,7 +80,9 @@ def test_plot_cost_from_study_records(tmp_path):
     out = tmp_path / "cost"
     assert main(["plot-cost", str(ROOT / "results" / "cputime"), "--out", str(out)]) == 0
     pts = pd.read_csv(out.with_suffix(".csv"))
-    runs = pd.read_csv(ROOT / "results" / "cputime" / "runs.csv")
+    # one curve per scheme: fdtd's fourth-order forms (fdtd4, fdtd4-dablain) are their own
+    runs = by_scheme(pd.read_csv(ROOT / "results" / "cputime" / "runs.csv"))
+    assert {"fdtd", "fdtd4", "fdtd4-dablain"} <= set(pts.method)
     assert len(pts) == len(runs.groupby(["method", "delta", "dx"]))
     row = runs[(runs.method == "fdtd") & (runs.dx == runs.dx.min())].iloc[0]
     p = pts[(pts.method == "fdtd") & (pts.dx == row.dx)].iloc[0]
