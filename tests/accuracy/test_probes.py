@@ -145,7 +145,9 @@ class _Probed(GaussianPulse):
         return {"P": (1.0, 0.5)}
 
     probe_window = (0.002, 0.004)
-    probe_interval = 1e-4
+    # five samples: the bookkeeping needs no more, and each exact time of the peak's finer
+    # grid is a radial table of the Gaussian
+    probe_interval = 5e-4
 
 
 def test_run_case_scores_probes_on_the_rows_after_the_window():
