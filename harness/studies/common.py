@@ -36,17 +36,21 @@ def levels_for(method: str, levels: dict[str, tuple[float, ...]]) -> tuple[float
 PUBLISHED_FORMS = {"csph": {"correction": "cspm"}}
 
 
+def best_forms(method: str) -> list[dict]:
+    """The method's best forms (its ``best_forms``, e.g. fourth-order FDTD [E64]-[E66])."""
+    return [dict(f) for f in getattr(get_method(method), "best_forms", ())]
+
+
 def forms_of(method: str, published: bool = True) -> list[dict]:
     """The option sets a comparison runs of one method: its defaults, then (``published``) its
-    published form (:data:`PUBLISHED_FORMS`), then its best forms (the method's
-    ``best_forms``, e.g. fourth-order FDTD [E64]-[E66])."""
+    published form (:data:`PUBLISHED_FORMS`), then its :func:`best_forms`."""
     out = [{}]
     if published and method in PUBLISHED_FORMS:
         out.append(dict(PUBLISHED_FORMS[method]))
-    return out + [dict(f) for f in getattr(get_method(method), "best_forms", ())]
+    return out + best_forms(method)
 
 
-def with_published_forms(methods: tuple[str, ...]) -> list[tuple[str, dict]]:
+def with_forms(methods: tuple[str, ...]) -> list[tuple[str, dict]]:
     """(method, options) of each method on its defaults, then the published and best forms
     (:func:`forms_of`) of the methods that have them."""
     return ([(m, {}) for m in methods]
@@ -54,12 +58,13 @@ def with_published_forms(methods: tuple[str, ...]) -> list[tuple[str, dict]]:
 
 
 def form_levels(method: str, options: dict, levels: tuple[float, ...]) -> tuple[float, ...]:
-    """A study's dx levels for one form of a method: a best form (``best_forms``) skips the
-    finest level of a series of three or more. That level costs eight to ten times all the
-    coarser ones together (2D, dt ~ dx); the full studies keep three or more levels for the
-    form's order fit (the quick ones two)."""
-    best = [dict(f) for f in getattr(get_method(method), "best_forms", ())]
-    if dict(options) not in best or len(levels) < 3:
+    """A study's dx levels for the run of a method with ``options``: a run of a best form
+    (options holding one of :func:`best_forms`, beside any others) skips the finest level of
+    a series of three or more. That level costs eight to ten times all the coarser ones
+    together (2D, dt ~ dx); the full studies keep three or more levels for the form's order
+    fit (the quick ones two)."""
+    best = any(all(options.get(k) == v for k, v in f.items()) for f in best_forms(method))
+    if not best or len(levels) < 3:
         return tuple(levels)
     return tuple(dx for dx in levels if dx != min(levels))
 
@@ -67,11 +72,7 @@ def form_levels(method: str, options: dict, levels: tuple[float, ...]) -> tuple[
 def is_grid(row) -> bool:
     """Whether a (summary) row is of a grid method (its registered ``method_class`` where
     :func:`by_scheme` renamed the method to its scheme)."""
-    name = getattr(row, "method_class", None) or row.method
-    try:
-        return get_method(name).family == "grid"
-    except ValueError:
-        return False
+    return _family(getattr(row, "method_class", None) or row.method) == "grid"
 
 
 def convergence_cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
@@ -81,7 +82,7 @@ def convergence_cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
         levels = {"particle": (0.48, 0.4, 0.32), "grid": (0.24, 0.12, 0.06)}
     else:
         levels = {"particle": (0.24, 0.12, 0.06, 0.04), "grid": (0.24, 0.12, 0.06, 0.03, 0.015)}
-    return [gaussian_case(m, dx, delta, **opts) for m, opts in with_published_forms(methods)
+    return [gaussian_case(m, dx, delta, **opts) for m, opts in with_forms(methods)
             for delta in layouts_for(m) for dx in form_levels(m, opts, levels_for(m, levels))]
 
 

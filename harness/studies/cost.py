@@ -1,5 +1,6 @@
 """The accuracy-cost plane: eps_pre [E24] against wall-clock seconds, one curve per scheme
-(each form of a method, e.g. fdtd4) x layout and one panel per problem, from the ``runs.csv`` of any studies (``harness plot-cost``).
+(each form of a method, e.g. fdtd4) x layout and one panel per problem, from the ``runs.csv``
+of any studies (``harness plot-cost``).
 
 Each case counts once, at its last output time, and costs its solver's wall seconds to it:
 set-up (with the exact initial fields), neighbour search and stepping, not the evaluation of

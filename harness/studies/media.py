@@ -21,7 +21,7 @@ from ..analysis.fits import loglog_slope
 from ..output import style
 from ..output.tables import fmt_e, layout_label, markdown, write_table
 from ..study.spec import CaseSpec, Study, StudyData
-from .common import (by_scheme, cost_cell, dash, form_levels, forms_of, is_grid, line_styles,
+from .common import (best_forms, by_scheme, cost_cell, dash, form_levels, is_grid, line_styles,
                      media_choices, runs_problem, seconds_to_reach, solver_seconds)
 
 #: (contrast, interface angle phi, incidence) -> levels; oblique incidence (20 degrees, below
@@ -101,7 +101,7 @@ def _best_forms(method: str) -> list[tuple[dict, str]]:
     """The method's best forms (``best_forms``, e.g. fourth-order FDTD), each on the
     baseline of its media forms."""
     base = _forms(method)[0]
-    return [(dict(base[0], **o), base[1]) for o in forms_of(method, published=False)[1:]]
+    return [(dict(base[0], **o), base[1]) for o in best_forms(method)]
 
 
 def _case(params: dict, method: str, form: str, block: str, disc: dict) -> CaseSpec:
@@ -345,9 +345,10 @@ def _profiles(data: StudyData) -> list[str]:
     """p' along the interface normal at both output times, moderate contrast, phi 0, regular
     layouts at PROFILE_DX (the quick variant: its finest level): the spurious interface
     pressure in view."""
-    r = by_scheme(data.rows, families=("grid",))
-    r = r[(r.status == "done") & (r.block == "dx") & (r.contrast == "moderate")
-          & (r.phi == 0.0) & (r.incidence == 0.0) & (r.layout == "regular")]
+    r = data.rows
+    r = by_scheme(r[(r.status == "done") & (r.block == "dx") & (r.contrast == "moderate")
+                    & (r.phi == 0.0) & (r.incidence == 0.0) & (r.layout == "regular")],
+                  families=("grid",))
     if not len(r):
         return []
     dx = PROFILE_DX if np.isclose(r.dx, PROFILE_DX).any() else r.dx.min()

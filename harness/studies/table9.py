@@ -8,13 +8,13 @@ import pandas as pd
 from ..output import style
 from ..study.spec import CaseSpec, Study, StudyData
 from ..output.tables import fmt_e, layout_label, markdown, write_table
-from .common import DELTAS, by_scheme, gaussian_case, layouts_for, methods_in, with_published_forms
+from .common import DELTAS, by_scheme, gaussian_case, layouts_for, methods_in, with_forms
 
 
 def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
     dxs, seeds = ((0.4, 0.32), range(2)) if quick else ((0.12, 0.06), range(5))
     return [gaussian_case(m, dx, delta, seed, **opts) for dx in dxs
-            for m, opts in with_published_forms(methods)
+            for m, opts in with_forms(methods)
             for delta in layouts_for(m) for seed in (seeds if delta else (0,))]
 
 

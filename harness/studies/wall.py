@@ -192,8 +192,8 @@ def _figures(s: pd.DataFrame, out) -> list[str]:
 
 
 def _maps(data: StudyData) -> list[str]:
-    r = by_scheme(data.rows)
-    keep = r[(r.status == "done") & (r.layout == "regular") & (r.theta == THETA)]
+    r = data.rows
+    keep = by_scheme(r[(r.status == "done") & (r.layout == "regular") & (r.theta == THETA)])
     cases = []
     for (m, tr), g in keep.groupby(["method", "treatment"], sort=False):
         finest = g[g.dx == g.dx.min()]

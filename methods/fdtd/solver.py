@@ -214,7 +214,7 @@ class FDTD(Method):
         cells of one medium: never within two cells of the domain's edge, a solid, a cut cell
         or an interface) as per-face and per-cell taps; work arrays of [E66]."""
         nx, ny = self.p.shape
-        if not self.weighted:  # (2,2) with the time correction: every mask 0, Yee's taps
+        if not self.weighted:  # (2,2) with the time correction: mask 0, Yee's taps
             mx = _inner(nx) * float(self.order == 4)
             my = _inner(ny) * float(self.order == 4)
             self.fx, self.fy = ops4.face_taps(mx), ops4.face_taps(my)
