@@ -9,7 +9,7 @@ import sys
 
 import numba
 
-from .probes import (BYTES_PER_CELL_UPDATE, copy_bandwidth, csph_cost, fdtd_rate, memory,
+from .probes import (copy_bandwidth, csph_cost, fdtd_rate, memory,
                      memory_probe, published_plane_wave, scaling, sph_rates, start_times)
 from .targets import check_targets, render
 from ..output.provenance import provenance
@@ -34,11 +34,8 @@ def run_bench(quick: bool = False, peers: bool = False) -> dict:
     bw = {n: copy_bandwidth(n, 128 if quick else 512) for n in (1, out["threads"])}
     out["copy_bandwidth_bytes_per_s"] = {str(k): v for k, v in bw.items()}
     stage(1)
-    fdtd_rate(500 if quick else 2000, 10 if quick else 20, r, peers, out)
-    out["fdtd_roofline_fraction"] = (out["fdtd_cell_updates_per_s"] * BYTES_PER_CELL_UPDATE
-                                     / bw[out["threads"]])
-    out["fdtd4_roofline_fraction"] = (out["fdtd4_cell_updates_per_s"] * BYTES_PER_CELL_UPDATE
-                                      / bw[out["threads"]])
+    fdtd_rate(500 if quick else 2000, 10 if quick else 20, r, peers, out,
+              128 if quick else 512)
     stage(2)
     sph_rates(200 if quick else 500, r, peers, out)
     stage(3)

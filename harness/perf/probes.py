@@ -36,7 +36,8 @@ from ..study.threads import numba_threads as threads
 from ..analysis.fits import loglog_slope
 
 BYTES_PER_CELL_UPDATE = 72
-#: the issue's targets: key -> (comparison, threshold, what it means)
+
+
 def copy_bandwidth(n_threads: int, mib: int = 512, rounds: int = 7) -> float:
     """STREAM-copy bandwidth in bytes/s (read + write), arrays of ``mib`` MiB each."""
     a = np.random.default_rng(0).random(mib * 2**20 // 8)
@@ -47,9 +48,17 @@ def copy_bandwidth(n_threads: int, mib: int = 512, rounds: int = 7) -> float:
     return 16 * a.size / t
 
 
-def fdtd_rate(n: int, steps: int, rounds: int, peers: bool, out: dict) -> None:
+def fdtd_rate(n: int, steps: int, rounds: int, peers: bool, out: dict, copy_mib: int = 512
+              ) -> None:
+    """Cell-updates/s of (2,2), (2,4) (and Devito's Yee with ``peers``), and their roofline
+    fractions against a STREAM copy timed in the same rounds: this machine's memory bandwidth
+    drifts by tens of percent over minutes, and a fraction of a bandwidth measured apart
+    would carry that drift."""
     ours = hp.fdtd_grid(n, steps)
-    runs = {"ours": ours.run}
+    a = np.random.default_rng(0).random(copy_mib * 2**20 // 8)
+    b = np.empty_like(a)
+    stream_copy(a, b)
+    runs = {"ours": ours.run, "copy": lambda: stream_copy(a, b)}
     if peers:
         try:
             from .peers import devito_yee
@@ -62,6 +71,9 @@ def fdtd_rate(n: int, steps: int, rounds: int, peers: bool, out: dict) -> None:
     out["fdtd_grid"] = {"n": n, "steps": steps, "seconds": m["ours"], "seconds_order4": m["order4"]}
     out["fdtd_cell_updates_per_s"] = ours.work / m["ours"]
     out["fdtd4_cell_updates_per_s"] = four.work / m["order4"]
+    bw = out["fdtd_copy_bandwidth_bytes_per_s"] = 16 * a.size / m["copy"]
+    out["fdtd_roofline_fraction"] = out["fdtd_cell_updates_per_s"] * BYTES_PER_CELL_UPDATE / bw
+    out["fdtd4_roofline_fraction"] = out["fdtd4_cell_updates_per_s"] * BYTES_PER_CELL_UPDATE / bw
     if "devito" in m:
         out["devito_cell_updates_per_s"] = ours.work / m["devito"]
         out["fdtd_vs_devito_ratio"] = m["devito"] / m["ours"]

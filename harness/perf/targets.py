@@ -5,7 +5,10 @@ from ..output.tables import markdown
 
 TARGETS = {
     "fdtd_vs_devito_ratio": (">=", 1.5, "FDTD cell-updates/s over Devito's, same grid and steps"),
-    "fdtd_roofline_fraction": (">=", 0.85, "FDTD cell-updates/s x 72 B over copy bandwidth"),
+    "fdtd_roofline_fraction": (">=", 0.85, "FDTD cell-updates/s x 72 B over copy bandwidth "
+                               "(the copy timed in the same rounds)"),
+    "fdtd4_roofline_fraction": (">=", 0.85, "FDTD (2,4) cell-updates/s x 72 B over the same "
+                                "copy bandwidth"),
     "sph_rhs_vs_pysph_ratio": (">=", 3.0, "PySPH's compiled group for [E6], [E8] over our SPH "
                                "RHS, time, same 250k particles (h/dx 1.44), same threads"),
     "sph_rhs_roofline_fraction": (">=", 0.5, "SPH RHS pair-visits/s over the same arithmetic "

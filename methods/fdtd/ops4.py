@@ -50,50 +50,118 @@ def cell_taps(m: np.ndarray) -> np.ndarray:
 
 
 # ------------------------------------------------------------------ uniform medium, no walls
+# The loops over j run on row views sliced so that every index is the loop counter plus a
+# constant >= 0: numba then emits no negative-index wrap-around and LLVM vectorises them. The
+# taps along j are the same column over the interior (:func:`uniform_run`), so the interior
+# loop takes them as scalars; the few columns outside it read the tap arrays.
+
+
+@njit(cache=True)
+def uniform_run(t: np.ndarray, lo: int, hi: int) -> tuple[int, int]:
+    """The run ``[a, b)`` inside ``[lo, hi)`` of tap columns ``t[:, j]`` equal to the middle
+    one (``a == b`` if the range is empty)."""
+    if hi <= lo:
+        return lo, lo
+    mid = (lo + hi) // 2
+    a, b = mid, mid + 1
+    while a > lo and _same_column(t, a - 1, mid):
+        a -= 1
+    while b < hi and _same_column(t, b, mid):
+        b += 1
+    return a, b
+
+
+@njit(cache=True, inline="always")
+def _same_column(t, j, k):
+    return t[0, j] == t[0, k] and t[1, j] == t[1, k] and t[2, j] == t[2, k] and t[3, j] == t[3, k]
+
+
+@njit(cache=True, inline="always")
+def _v_face(pi, vi, j, cu, fy, acc):
+    vi[j] = acc * vi[j] - cu * (fy[0, j] * pi[j + 1] + fy[1, j] * pi[j] + fy[2, j] * pi[j - 1]
+                                + fy[3, j] * pi[j - 2])
+
 
 @njit(cache=True, parallel=True, fastmath=False)
 def velocity4(p, u, v, cu, fx, fy, acc):
     """``u = acc u - cu G4x p``, ``v = acc v - cu G4y p`` on interior faces (taps ``fx``,
     ``fy`` from :func:`face_taps`)."""
     nx, ny = p.shape
+    lo, hi = uniform_run(fy, 2, ny - 1)
+    c = min(lo, ny)  # a column that exists (the loop below is empty when lo does not)
+    a0, a1, a2, a3 = fy[0, c], fy[1, c], fy[2, c], fy[3, c]
     for i in prange(nx):
+        pi, vi = p[i], v[i]
         if ny > 1:
-            v[i, 1] = acc * v[i, 1] - cu * (p[i, 1] - p[i, 0])
-        for j in range(2, ny - 1):
-            v[i, j] = acc * v[i, j] - cu * (fy[0, j] * p[i, j + 1] + fy[1, j] * p[i, j]
-                                            + fy[2, j] * p[i, j - 1] + fy[3, j] * p[i, j - 2])
+            vi[1] = acc * vi[1] - cu * (pi[1] - pi[0])
+        for j in range(2, lo):
+            _v_face(pi, vi, j, cu, fy, acc)
+        pw, vw = pi[max(lo - 2, 0):], vi[lo:hi]
+        for k in range(hi - lo):  # face lo + k
+            vw[k] = acc * vw[k] - cu * (a0 * pw[k + 3] + a1 * pw[k + 2] + a2 * pw[k + 1]
+                                        + a3 * pw[k])
+        for j in range(max(hi, 2), ny - 1):
+            _v_face(pi, vi, j, cu, fy, acc)
         if ny > 2:
-            v[i, ny - 1] = acc * v[i, ny - 1] - cu * (p[i, ny - 1] - p[i, ny - 2])
+            vi[ny - 1] = acc * vi[ny - 1] - cu * (pi[ny - 1] - pi[ny - 2])
         if i == 1 or (i == nx - 1 and i > 0):
+            ui, pl = u[i], p[i - 1]
             for j in range(ny):
-                u[i, j] = acc * u[i, j] - cu * (p[i, j] - p[i - 1, j])
+                ui[j] = acc * ui[j] - cu * (pi[j] - pl[j])
         elif i > 1:
-            a0, a1, a2, a3 = fx[0, i], fx[1, i], fx[2, i], fx[3, i]
+            b0, b1, b2, b3 = fx[0, i], fx[1, i], fx[2, i], fx[3, i]
+            ui, pr, pl, pll = u[i], p[i + 1], p[i - 1], p[i - 2]
             for j in range(ny):
-                u[i, j] = acc * u[i, j] - cu * (a0 * p[i + 1, j] + a1 * p[i, j]
-                                                + a2 * p[i - 1, j] + a3 * p[i - 2, j])
+                ui[j] = acc * ui[j] - cu * (b0 * pr[j] + b1 * pi[j] + b2 * pl[j] + b3 * pll[j])
+
+
+@njit(cache=True, inline="always")
+def _p_cell(oi, bi, ua, ub, uc, ud, vi, j, s, b0, b1, b2, b3, cy):
+    dvx = b0 * ua[j] + b1 * ub[j] + b2 * uc[j] + b3 * ud[j]
+    dvy = cy[0, j] * vi[j + 2] + cy[1, j] * vi[j + 1] + cy[2, j] * vi[j] + cy[3, j] * vi[j - 1]
+    oi[j] = bi[j] - s * (dvx + dvy)
 
 
 @njit(cache=True, parallel=True, fastmath=False)
 def pressure4(out, base, u, v, cp, cx, cy, scale):
-    """``out = base - scale cp D4 u`` (taps ``cx``, ``cy`` from :func:`cell_taps`)."""
+    """``out = base - scale cp D4 u`` (taps ``cx``, ``cy`` from :func:`cell_taps`); ``out``
+    may be ``base`` (the update in place)."""
     nx, ny = out.shape
+    lo, hi = uniform_run(cy, 1, ny - 1)
+    c = min(lo, ny - 1)
+    c0, c1, c2, c3 = cy[0, c], cy[1, c], cy[2, c], cy[3, c]
+    s = scale * cp
+    # in place, the interior loop reads and writes one view: two views of one array would
+    # fail LLVM's overlap check and run scalar
+    inplace = out.ctypes.data == base.ctypes.data
     for i in prange(nx):
-        # the outer cells' taps are Yee's (0, 1, -1, 0): their clamped indices read 0 times
         b0, b1, b2, b3 = cx[0, i], cx[1, i], cx[2, i], cx[3, i]
-        ip2 = min(i + 2, nx)
-        im1 = max(i - 1, 0)
+        # the outer cells' taps are Yee's (0, 1, -1, 0): their clamped rows are read 0 times
+        ua, ub, uc, ud = u[min(i + 2, nx)], u[i + 1], u[i], u[max(i - 1, 0)]
+        oi, bi, vi = out[i], base[i], v[i]
         for j in range(min(1, ny)):
-            dvx = b0 * u[ip2, j] + b1 * u[i + 1, j] + b2 * u[i, j] + b3 * u[im1, j]
-            out[i, j] = base[i, j] - scale * cp * (dvx + v[i, j + 1] - v[i, j])
-        for j in range(1, ny - 1):  # branch-free, so that it vectorises
-            dvx = b0 * u[ip2, j] + b1 * u[i + 1, j] + b2 * u[i, j] + b3 * u[im1, j]
-            dvy = (cy[0, j] * v[i, j + 2] + cy[1, j] * v[i, j + 1] + cy[2, j] * v[i, j]
-                   + cy[3, j] * v[i, j - 1])
-            out[i, j] = base[i, j] - scale * cp * (dvx + dvy)
+            dvx = b0 * ua[j] + b1 * ub[j] + b2 * uc[j] + b3 * ud[j]
+            oi[j] = bi[j] - s * (dvx + vi[j + 1] - vi[j])
+        for j in range(1, lo):
+            _p_cell(oi, bi, ua, ub, uc, ud, vi, j, s, b0, b1, b2, b3, cy)
+        ow, vw = oi[lo:hi], vi[max(lo - 1, 0):]
+        uaw, ubw, ucw, udw = ua[lo:hi], ub[lo:hi], uc[lo:hi], ud[lo:hi]
+        if inplace:
+            for k in range(hi - lo):  # cell lo + k
+                dvx = b0 * uaw[k] + b1 * ubw[k] + b2 * ucw[k] + b3 * udw[k]
+                dvy = c0 * vw[k + 3] + c1 * vw[k + 2] + c2 * vw[k + 1] + c3 * vw[k]
+                ow[k] = ow[k] - s * (dvx + dvy)
+        else:
+            bw = bi[lo:hi]
+            for k in range(hi - lo):
+                dvx = b0 * uaw[k] + b1 * ubw[k] + b2 * ucw[k] + b3 * udw[k]
+                dvy = c0 * vw[k + 3] + c1 * vw[k + 2] + c2 * vw[k + 1] + c3 * vw[k]
+                ow[k] = bw[k] - s * (dvx + dvy)
+        for j in range(max(hi, 1), ny - 1):
+            _p_cell(oi, bi, ua, ub, uc, ud, vi, j, s, b0, b1, b2, b3, cy)
         for j in range(max(ny - 1, 1), ny):
-            dvx = b0 * u[ip2, j] + b1 * u[i + 1, j] + b2 * u[i, j] + b3 * u[im1, j]
-            out[i, j] = base[i, j] - scale * cp * (dvx + v[i, j + 1] - v[i, j])
+            dvx = b0 * ua[j] + b1 * ub[j] + b2 * uc[j] + b3 * ud[j]
+            oi[j] = bi[j] - s * (dvx + vi[j + 1] - vi[j])
 
 
 # ---------------------------------------------------------------- weighted: walls and media

@@ -61,7 +61,7 @@ def test_targets_and_render_from_a_result_dict():
                                    "package_location": "site-packages"}}
     met = {t["key"]: t["met"] for t in bench.check_targets(out)}
     assert met == {"fdtd_vs_devito_ratio": None, "fdtd_roofline_fraction": True,
-                   "sph_rhs_vs_pysph_ratio": None, "sph_rhs_roofline_fraction": True,
+                   "fdtd4_roofline_fraction": None, "sph_rhs_vs_pysph_ratio": None, "sph_rhs_roofline_fraction": True,
                    "sph_perturbed_over_regular": False, "csph_consistent_over_sph": False,
                    "neighbour_build_vs_pysph_ratio": None,
                    "plane_wave_published_rate_ratio": True,
@@ -91,7 +91,9 @@ def test_bench_render_of_the_committed_result(capsys):
     assert data["fdtd_cell_updates_per_s"] == approx(g["n"] ** 2 * g["steps"] / g["seconds"])
     assert data["fdtd_vs_devito_ratio"] == approx(data["fdtd_cell_updates_per_s"]
                                                   / data["devito_cell_updates_per_s"])
-    bw = data["copy_bandwidth_bytes_per_s"][str(data["threads"])]
+    # the copy timed alternating with the FDTD rounds (before: the bench's first probe)
+    bw = data.get("fdtd_copy_bandwidth_bytes_per_s",
+                  data["copy_bandwidth_bytes_per_s"][str(data["threads"])])
     assert data["fdtd_roofline_fraction"] == approx(data["fdtd_cell_updates_per_s"] * 72 / bw)
     if "fdtd4_cell_updates_per_s" in data:  # (2,4), measured since the fourth-order issue
         assert data["fdtd4_cell_updates_per_s"] == approx(g["n"] ** 2 * g["steps"]
