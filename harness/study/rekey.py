@@ -29,6 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
+from methods.base import COMMON_FIELDS
+
 from ..output.records import write_json
 from .keys import case_key
 from .runner import _identity, spec_code_version
@@ -74,7 +76,9 @@ def sample(records: list[dict], per_group: int) -> list[dict]:
     groups = defaultdict(list)
     for r in records:
         s = r["spec"]
-        form = s["disc"].get("correction") if s["method"] == "csph" else ""
+        # a method's options (csph's correction, fdtd's order and time update, ...) select
+        # different kernels: each combination is a group of its own
+        form = tuple(sorted((k, str(v)) for k, v in s["disc"].items() if k not in COMMON_FIELDS))
         computed_by = r.get("rekeyed_from", {}).get("code_version", r["code_version"])
         groups[(s["problem"], s["method"], form, s["disc"].get("layout"), computed_by)].append(r)
     cost = lambda r: max((row.get("n_points") or 0) * (row.get("steps") or 0) for row in r["rows"])  # noqa: E731
@@ -142,8 +146,9 @@ def verify(store: CaseStore, records: list[dict], per_group: int,
             if rec.get("arrays") and arrays is not None:
                 diffs += _array_diffs(store.arrays(rec["key"]), arrays)
         s = canon["disc"]
-        print(f"verify {rec['key']} {canon['problem']} {canon['method']} "
-              f"{s.get('correction', '')} {s['layout']} delta {s['delta']} dx {s['dx']}: "
+        form = " ".join(f"{k}={v}" for k, v in sorted(s.items()) if k not in COMMON_FIELDS)
+        print(f"verify {rec['key']} {canon['problem']} {canon['method']} {form} "
+              f"{s['layout']} delta {s['delta']} dx {s['dx']}: "
               f"{'identical' if not diffs else '; '.join(diffs[:3])}")
         bad += bool(diffs)
     return bad
