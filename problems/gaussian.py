@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.interpolate import BPoly
-from scipy.special import j0, j1
+from scipy.special import comb, j0, j1, poch
 
 from .base import Boundary, Defaults, Domain, ExactFields, Medium, Problem
 
@@ -121,4 +121,25 @@ def _radial_table(A: float, b: float, c0: float, rho0: float, r_step: float, t: 
         b0, d0, dd0, b1, d1, dd1 = _bessel_derivatives(rr * xi[None, :])
         P[s:s + 256] = np.stack([b0 @ wp, d0 @ (wp * xi), dd0 @ (wp * xi**2)], axis=1)
         U[s:s + 256] = np.stack([b1 @ wu, d1 @ (wu * xi), dd1 @ (wu * xi**2)], axis=1)
-    return BPoly.from_derivatives(r, P), BPoly.from_derivatives(r, U)
+    return _quintic_hermite(r, P), _quintic_hermite(r, U)
+
+
+def _quintic_hermite(x: np.ndarray, y: np.ndarray) -> BPoly:
+    """``BPoly.from_derivatives(x, y)`` for values, first and second derivatives ``y`` (n, 3)
+    at increasing ``x``: the same Bernstein coefficients by the same floating-point operations
+    in the same order (scipy's ``_construct_from_derivatives``), over all intervals at once
+    instead of one Python call per interval (which was most of a table's cost)."""
+    ya, yb, h = y[:-1], y[1:], x[1:] - x[:-1]
+    # scipy raises each interval's width to q as a numpy scalar, by libm's pow; an array's
+    # h**2 is h*h, which can differ in the last bit, and an exponent array keeps pow
+    hq = [np.power(h, np.full_like(h, float(q))) for q in range(3)]
+    c = np.empty((6, h.size))
+    for q in range(3):  # left end, then right end, as scipy walks them
+        c[q] = ya[:, q] / poch(6 - q, q) * hq[q]
+        for j in range(q):
+            c[q] -= (-1) ** (j + q) * comb(q, j) * c[j]
+    for q in range(3):
+        c[-q - 1] = yb[:, q] / poch(6 - q, q) * (-1) ** q * hq[q]
+        for j in range(q):
+            c[-q - 1] -= (-1) ** (j + 1) * comb(q, j + 1) * c[-q + j]
+    return BPoly(c, x, None)
