@@ -458,7 +458,7 @@ TRACEABLE = [
      ["0.015"], (1,)),
     (RESULTS, "(R^2 0.949). At fixed h/dx the", "`dispersion/plane_wave_prediction.csv`)",
      ["dispersion/plane_wave_prediction.csv"], [], (1,)),
-    (RESULTS, "| target | measured | met? |", "| sph 1.08, csph 1.00, fdtd 1.05 | yes |",
+    (RESULTS, "| target | measured | met? |", "| sph 1.06, csph 0.921, fdtd 0.981 | yes |",
      ["bench/bench.json"], ["1.44", "2000", "0.9", "1.1", "250", "0.85", "1.5"], (1, 1e-9)),
     (RESULTS, "| lever | regular | 10 % perturbed |", "| 296 M | 278 M |",
      ["bench/levers.json"], [], (1e-6,)),
@@ -560,8 +560,8 @@ def test_the_checks_catch_a_drifted_number():
     """A README number changed in memory is caught by the passage check and the derived check."""
     entry = next(e for e in TRACEABLE if e[1] == "- Memory (fresh process")
     text = doc(RESULTS)
-    assert "peak 449 B/point" in text
-    assert untraced(RESULTS, text.replace("peak 449 B/point", "peak 450 B/point"), entry) == ["450"]
+    assert "peak 461 B/point" in text
+    assert untraced(RESULTS, text.replace("peak 461 B/point", "peak 462 B/point"), entry) == ["462"]
     name, template, values = DERIVED[0]
     assert " ".join(template.format(*values()).split()) in doc(name)
     drifted = template.format(*(v + 0.002 for v in values()))
