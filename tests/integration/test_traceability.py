@@ -297,9 +297,9 @@ DERIVED = [
      lambda: (float(csv("published/trend.csv").query(
          "source == 'published sph_corrective' and time == 't1' and dx == 0.06")
          .over_regular_10.iloc[0]),)),
-    (RESULTS, "18 of them, took {:.1f} min on 2 cores;", lambda: (minutes("published"),)),
+    (RESULTS, "12 of them, took {:.1f} min on 2 cores;", lambda: (minutes("published"),)),
     # durations of the committed runs
-    (RESULTS, "(6 cases, {:.1f} min on 2 cores: `started`", lambda: (minutes("table9"),)),
+    (RESULTS, "4 cases, {:.1f} min on 2 cores: `started`", lambda: (minutes("table9"),)),
     (RESULTS, "in a run of {:.1f} min on 2 cores (`started`", lambda: (minutes("convergence"),)),
     (RESULTS, "h/dx 1.44; {:.2f} min on 2 cores after the SPH speed work", lambda: (minutes("snapshots"),)),
     (RESULTS, "(45 cases, {:.1f} min: `started`", lambda: (minutes("cputime"),)),
@@ -406,7 +406,7 @@ def test_derived_number_matches_its_files(name, template, values):
 #: ``start`` and the end of ``end`` is in one of ``files`` (in any of ``scales``; a number
 #: followed by % also as a fraction), except the parameters and the derived numbers above
 TRACEABLE = [
-    (README, "| finding | where |", "in 3.25 s |",
+    (README, "| finding | where |", "in 3.03 s |",
      ["convergence/orders.csv", "cost/accuracy_cost.csv", "validation/plane-wave.csv"],
      ["0.02", "0.24", "0.12", "0.08", "0.03"], (1,)),
     (PM_DOC, "| `gaussian` |", "test_gaussian_exact.py`) |", [], ["0.5", "1e-9"], (1,)),
@@ -440,8 +440,8 @@ TRACEABLE = [
      ["convergence/convergence.csv", "convergence/orders.csv"], ["0.015", "1.44"], (1,)),
     (RESULTS, "eps_pre at 2000 steps (t = 7.06 ms)", "csph 1.48e-3.",
      ["snapshots/snapshots.csv"], ["1.44", "2000"], (1, 1e3)),
-    (RESULTS, "At 160801 particles", "25.4 ms", ["cputime/cputime.csv"], [], (1, 1e3)),
-    (RESULTS, "FDTD: 4.42 ms/step at 2563201 cells", "cell-updates/s)", ["cputime/cputime.csv"],
+    (RESULTS, "At 160801 particles", "27.6 ms", ["cputime/cputime.csv"], [], (1, 1e3)),
+    (RESULTS, "FDTD: 4.25 ms/step at 2563201 cells", "cell-updates/s)", ["cputime/cputime.csv"],
      [], (1, 1e3)),
     (RESULTS, "| source | dof | F (eps_pre) |", "| Error | 8 | | | 2.0e-4 | |",
      ["taguchi/anova_eps_pre.csv"], [], (1,)),
