@@ -22,7 +22,7 @@ from methods.layouts import perturb, regular_lattice
 from methods.sph.neighbours import build_csr, cell_order
 from problems import Domain, GaussianPulse
 
-from .bench_ops import ref_cell_scan, ref_gather, ref_stencil
+from .bench_ops import ref_cell_scan, ref_gather, ref_stencil, stream_copy
 from .bench_ops import sph_rhs_roofline as sph_rhs_roofline_op
 
 
@@ -55,6 +55,15 @@ def _grid_fields(n: int) -> tuple:
     c0, rho0, dx = 340.0, 1.2, 0.01
     dt = 0.5 * dx / c0
     return p, u, v, dt / (rho0 * dx), rho0 * c0**2 * dt / dx, np.zeros(0, np.int64)
+
+
+def copy_stream(mib: int = 512) -> Workload:
+    """A STREAM copy of ``mib`` MiB of float64 (16 bytes moved an element: one read, one
+    write), the bandwidth every roofline fraction divides by. Work: bytes."""
+    a = np.random.default_rng(0).random(mib * 2**20 // 8)
+    b = np.empty_like(a)
+    stream_copy(a, b)
+    return Workload("copy", lambda: stream_copy(a, b), 16.0 * a.size, "bytes")
 
 
 def fdtd_grid(n: int = 2000, steps: int = 10) -> Workload:

@@ -30,7 +30,6 @@ from methods import METHODS
 
 from . import hotpaths as hp
 from .hotpaths import medians
-from .bench_ops import stream_copy
 from ..study.resources import proc_bytes
 from ..study.threads import numba_threads as threads
 from ..analysis.fits import loglog_slope
@@ -40,12 +39,10 @@ BYTES_PER_CELL_UPDATE = 72
 
 def copy_bandwidth(n_threads: int, mib: int = 512, rounds: int = 7) -> float:
     """STREAM-copy bandwidth in bytes/s (read + write), arrays of ``mib`` MiB each."""
-    a = np.random.default_rng(0).random(mib * 2**20 // 8)
-    b = np.empty_like(a)
     with threads(n_threads):
-        stream_copy(a, b)
-        t = medians({"copy": lambda: stream_copy(a, b)}, rounds)["copy"]
-    return 16 * a.size / t
+        copy = hp.copy_stream(mib)
+        t = medians({"copy": copy.run}, rounds)["copy"]
+    return copy.work / t
 
 
 def fdtd_rate(n: int, steps: int, rounds: int, peers: bool, out: dict, copy_mib: int = 512
@@ -55,10 +52,8 @@ def fdtd_rate(n: int, steps: int, rounds: int, peers: bool, out: dict, copy_mib:
     drifts by tens of percent over minutes, and a fraction of a bandwidth measured apart
     would carry that drift."""
     ours = hp.fdtd_grid(n, steps)
-    a = np.random.default_rng(0).random(copy_mib * 2**20 // 8)
-    b = np.empty_like(a)
-    stream_copy(a, b)
-    runs = {"ours": ours.run, "copy": lambda: stream_copy(a, b)}
+    copy = hp.copy_stream(copy_mib)
+    runs = {"ours": ours.run, "copy": copy.run}
     if peers:
         try:
             from .peers import devito_yee
@@ -71,7 +66,7 @@ def fdtd_rate(n: int, steps: int, rounds: int, peers: bool, out: dict, copy_mib:
     out["fdtd_grid"] = {"n": n, "steps": steps, "seconds": m["ours"], "seconds_order4": m["order4"]}
     out["fdtd_cell_updates_per_s"] = ours.work / m["ours"]
     out["fdtd4_cell_updates_per_s"] = four.work / m["order4"]
-    bw = out["fdtd_copy_bandwidth_bytes_per_s"] = 16 * a.size / m["copy"]
+    bw = out["fdtd_copy_bandwidth_bytes_per_s"] = copy.work / m["copy"]
     out["fdtd_roofline_fraction"] = out["fdtd_cell_updates_per_s"] * BYTES_PER_CELL_UPDATE / bw
     out["fdtd4_roofline_fraction"] = out["fdtd4_cell_updates_per_s"] * BYTES_PER_CELL_UPDATE / bw
     if "devito" in m:

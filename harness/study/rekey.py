@@ -70,15 +70,19 @@ def compare_rows(stored: list[dict], fresh: list[dict]) -> list[str]:
     return diffs
 
 
+def _form(disc: dict) -> tuple[tuple[str, str], ...]:
+    """A case's method options (csph's correction, fdtd's order and time update, ...): each
+    combination selects kernels of its own."""
+    return tuple(sorted((k, str(v)) for k, v in disc.items() if k not in COMMON_FIELDS))
+
+
 def sample(records: list[dict], per_group: int) -> list[dict]:
     """The ``per_group`` cheapest records (points x steps) of each problem, method, form,
     layout and code version that computed them."""
     groups = defaultdict(list)
     for r in records:
         s = r["spec"]
-        # a method's options (csph's correction, fdtd's order and time update, ...) select
-        # different kernels: each combination is a group of its own
-        form = tuple(sorted((k, str(v)) for k, v in s["disc"].items() if k not in COMMON_FIELDS))
+        form = _form(s["disc"])
         computed_by = r.get("rekeyed_from", {}).get("code_version", r["code_version"])
         groups[(s["problem"], s["method"], form, s["disc"].get("layout"), computed_by)].append(r)
     cost = lambda r: max((row.get("n_points") or 0) * (row.get("steps") or 0) for row in r["rows"])  # noqa: E731
@@ -146,7 +150,7 @@ def verify(store: CaseStore, records: list[dict], per_group: int,
             if rec.get("arrays") and arrays is not None:
                 diffs += _array_diffs(store.arrays(rec["key"]), arrays)
         s = canon["disc"]
-        form = " ".join(f"{k}={v}" for k, v in sorted(s.items()) if k not in COMMON_FIELDS)
+        form = " ".join(f"{k}={v}" for k, v in _form(s))
         print(f"verify {rec['key']} {canon['problem']} {canon['method']} {form} "
               f"{s['layout']} delta {s['delta']} dx {s['dx']}: "
               f"{'identical' if not diffs else '; '.join(diffs[:3])}")
