@@ -8,10 +8,11 @@ from problems.registry import Registry
 from .base import Discretisation, Fields, Method, Samples, resolve_discretisation
 from .fdtd.solver import FDTD
 from .options import MethodOptions, option
+from .rbffd.solver import RBFFD
 from .sph.csph import CSPH
 from .sph.solver import SPH
 
-METHODS = Registry("method", "sph_acoustics_bench.methods", (SPH, CSPH, FDTD),
+METHODS = Registry("method", "sph_acoustics_bench.methods", (SPH, CSPH, FDTD, RBFFD),
                    required=("name", "layouts"), base=Method)
 
 

@@ -18,6 +18,7 @@ from methods import get_method, resolve_discretisation
 from methods.sph import ops as sph_ops
 from methods.fdtd import ops4
 from methods.fdtd.ops import yee_steps
+from methods.rbffd import ops as rbffd_ops
 from methods.layouts import perturb, regular_lattice
 from methods.sph.neighbours import build_csr, cell_order
 from problems import Domain, GaussianPulse
@@ -196,6 +197,39 @@ def gaussian_exact(n: int = 1_000_000) -> Workload:
     y = rng.uniform(g.domain.ymin, g.domain.ymax, n)
     g.exact(x, y, 0.02)
     return Workload("gaussian_exact", lambda: g.exact(x, y, 0.02), float(n), "points")
+
+
+#: bytes an rbffd stage streams per stencil entry (int32 index, float64 d/dx and d/dy
+#: weights, int8 mirror flags) and per node (p, u, v gathered once, the rate scales, y0, the
+#: accumulator read and written, the next stage written)
+RBFFD_BYTES_PER_ENTRY = 4 + 8 + 8 + 1
+RBFFD_BYTES_PER_NODE = 3 * 8 + 3 * 8 + 3 * 8 + 6 * 8 + 3 * 8
+
+
+def rbffd_stage(n_points: float = 2.5e5, n: int = 37) -> Workload:
+    """One RK4 stage of rbffd [E71] (:func:`methods.rbffd.ops.rk4_stage`) on a regular lattice
+    of about ``n_points`` nodes with its ``n``-nearest stencils (weights random: the stage's
+    cost does not depend on their values). Work: node-stages."""
+    from scipy.spatial import cKDTree
+
+    side = int(round(np.sqrt(n_points)))
+    g = np.arange(side, dtype=float)
+    X, Y = (a.ravel() for a in np.meshgrid(g, g, indexing="ij"))
+    _, st = cKDTree(np.column_stack([X, Y])).query(np.column_stack([X, Y]), k=n)
+    rng = np.random.default_rng(7)
+    idx = st.astype(np.int32)
+    wx, wy = rng.standard_normal(idx.shape), rng.standard_normal(idx.shape)
+    flip = np.zeros(idx.shape, np.int8)
+    N = X.size
+    f = [rng.standard_normal(N) * 1e-3 for _ in range(3)]
+    scales = [np.full(N, 1.0) for _ in range(3)]
+    work = [np.zeros(N) for _ in range(9)]
+
+    def run():
+        rbffd_ops.rk4_stage(*f, idx, wx, wy, flip, *scales, *work[:3], *work[3:6], *work[6:],
+                            0.1, 0.1, False)
+    run()
+    return Workload("rbffd_stage", run, float(N), "node-stages")
 
 
 def method_steps(method: str, n_points: float, steps: int = 5, **disc) -> tuple[Workload, object]:

@@ -152,6 +152,27 @@ def published_plane_wave(rounds: int) -> dict:
             "mean_neighbours": pairs / act.size, "pair_visits_per_s": pairs * m.step / t}
 
 
+def rbffd_rate(n_points: float, rounds: int, out: dict, copy_mib: int = 512) -> None:
+    """rbffd's fused RK4 stage: node-stages/s, its fraction of a copy roofline for its own
+    traffic (:data:`~harness.perf.hotpaths.RBFFD_BYTES_PER_ENTRY` a stencil entry and
+    :data:`~harness.perf.hotpaths.RBFFD_BYTES_PER_NODE` a node, the copy timed in the same
+    rounds), and a node-step (four stages) over an FDTD cell-update."""
+    st = hp.rbffd_stage(n_points)
+    a = np.random.default_rng(0).random(copy_mib * 2**20 // 8)
+    b = np.empty_like(a)
+    stream_copy(a, b)
+    m = medians({"stage": st.run, "copy": lambda: stream_copy(a, b)}, rounds)
+    n = 37
+    bytes_stage = hp.RBFFD_BYTES_PER_ENTRY * n + hp.RBFFD_BYTES_PER_NODE
+    rate = st.work / m["stage"]
+    out["rbffd_node_stages_per_s"] = rate
+    out["rbffd_stage"] = {"n_points": int(st.work), "stencil": n, "bytes_per_node_stage":
+                          bytes_stage, "seconds": m["stage"]}
+    out["rbffd_stage_roofline_fraction"] = rate * bytes_stage / (16 * a.size / m["copy"])
+    if "fdtd_cell_updates_per_s" in out:
+        out["rbffd_node_step_over_fdtd_cell_update"] = (4 / rate) * out["fdtd_cell_updates_per_s"]
+
+
 def scaling(sizes: list[float], rounds: int) -> dict:
     """Seconds per step against N for each method, and the fitted exponent p of t ~ N^p."""
     res = {}

@@ -1,0 +1,1 @@
+"""RBF-FD on fixed nodes (docs/rbffd.md)."""

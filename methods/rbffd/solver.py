@@ -1,0 +1,240 @@
+"""``rbffd``: polyharmonic-spline RBF-FD on fixed nodes, RK4, hyperviscosity once per step.
+
+Linear acoustics moves no node measurably, so the nodes stay where the layout puts them and
+the weights are computed once [E68]-[E71]. Truncated edges are rigid walls realised by mirror
+ghosts (p even, the normal velocity odd), as FDTD realises them.
+"""
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from problems.base import Problem
+
+from ..base import Discretisation, Fields, Method, Samples
+from ..layouts import perturb, regular_lattice
+from ..options import MethodOptions, option
+from . import ops
+from .weights import n_monomials, stencil_weights
+
+#: degree -> (stencil nodes, spline power, hyperviscosity k, gamma); the hyperviscosity
+#: stencil carries polynomials of degree min(2k, what the stencil holds) with the spline
+#: r^(2k+3): then its symbol on the lattice is sign-definite (docs/rbffd.md)
+DEFAULTS = {2: (21, 3, 2, 4e-3), 4: (37, 5, 3, 5e-4), 6: (61, 7, 3, 1e-5)}
+
+
+@dataclass(frozen=True)
+class RBFFDOptions(MethodOptions):
+    """Options of ``rbffd``; 0 means the degree's default."""
+
+    degree: int = option(4, "rbffd polynomial degree [E69]", choices=(2, 4, 6), type=int)
+    stencil: int = option(0, "rbffd stencil nodes (0: 21 / 37 / 61 by degree)", type=int)
+    phs: int = option(0, "rbffd polyharmonic spline power, odd (0: 3 / 5 / 7 by degree)",
+                      type=int)
+    hyperviscosity: str = option("on", "rbffd hyperviscosity once per step [E70]: on or off",
+                                 choices=("on", "off"))
+
+    def validate(self) -> None:
+        super().validate()
+        n, m, _, _ = self.resolved()
+        if n < n_monomials(self.degree):
+            raise ValueError(f"--stencil {n} is too small for degree {self.degree}: the "
+                             f"minimum is {n_monomials(self.degree)} nodes")
+        if m % 2 == 0 or m < 1:
+            raise ValueError(f"--phs {m}: the spline power must be odd and positive")
+
+    def resolved(self) -> tuple[int, int, int, float]:
+        """(stencil nodes, spline power, hyperviscosity k, gamma) with defaults filled."""
+        n, m, k, g = DEFAULTS[self.degree]
+        return (self.stencil or n, self.phs or m, k, g)
+
+
+class RBFFD(Method):
+    """RBF-FD (PHS + polynomials) for ``dp/dt = -rho0 c0^2 div u``, ``du/dt = -grad p/rho0``."""
+
+    name = "rbffd"
+    layouts = ("regular", "perturbed")
+    Options = RBFFDOptions
+    family = "particle"
+    style = {"color": "C4", "marker": "D"}
+    check_every = 20
+
+    @classmethod
+    def check(cls, problem: Problem, disc: Discretisation) -> None:
+        super().check(problem, disc)
+        geo, b = problem.geometry, problem.boundary
+        if geo.obstacles or geo.regions:
+            raise ValueError(f"method {cls.name!r} does not support obstacles or material "
+                             f"regions yet (problem {problem.name!r})")
+        if b.driven_x_max is not None or b.copy_rows is not None:
+            raise ValueError(f"method {cls.name!r} does not support driven or copied rows yet "
+                             f"(problem {problem.name!r})")
+
+    def _setup(self) -> None:
+        pb, d = self.problem, self.disc
+        med, dom = pb.medium, pb.domain
+        n, m, k, gamma = self.opts.resolved()
+        x, y = regular_lattice(dom, d.dx)
+        if d.layout == "perturbed":
+            x, y = perturb(x, y, np.ones(x.size, bool), d.delta, d.dx, d.seed)
+        tol = 1e-9 * d.dx
+        # nodes of the edge rows stay on their edge (moved along it only), so that their
+        # mirror images coincide with them
+        xs, ys = regular_lattice(dom, d.dx)
+        on_x = (np.abs(xs - dom.xmin) < tol) | (np.abs(xs - dom.xmax) < tol)
+        on_y = (np.abs(ys - dom.ymin) < tol) | (np.abs(ys - dom.ymax) < tol)
+        x, y = np.where(on_x, xs, x), np.where(on_y, ys, y)
+        self.x, self.y = x, y
+        N = x.size
+        gx, gy, src, sgu, sgv = _mirror_ghosts(x, y, dom, (math.sqrt(n / math.pi) + 3) * d.dx,
+                                                d.dx)
+        X, Y = np.concatenate([x, gx]), np.concatenate([y, gy])
+        _, st = cKDTree(np.column_stack([X, Y])).query(np.column_stack([x, y]), k=n)
+        st = st.astype(np.int64)
+        wx, wy = stencil_weights(X, Y, st, d.dx, self.opts.degree, m, ("x", "y"))
+        ghost = st >= N
+        g = np.where(ghost, st - N, 0)
+        self.idx = np.where(ghost, src[g], st).astype(np.int32)
+        # bit 0: the mirror reverses u; bit 1: it reverses v
+        self.flip = np.where(ghost, (sgu[g] < 0) * 1 + (sgv[g] < 0) * 2, 0).astype(np.int8)
+        self.wx, self.wy = wx, wy
+        K, ir = med.rho0 * med.c0**2, 1.0 / med.rho0
+        self.cp = np.full(N, K)
+        self.cu = np.where(on_x, 0.0, ir)  # the normal velocity of a wall node stays 0
+        self.cv = np.where(on_y, 0.0, ir)
+        self.hv = self.opts.hyperviscosity == "on"
+        if self.hv:
+            hv_deg = max(q for q in range(0, 2 * k + 1, 2) if n_monomials(q) <= n)
+            self.wh, = stencil_weights(X, Y, st, d.dx, hv_deg, 2 * k + 3, ("lap",), k)
+            self.mp = np.ones(N)
+            self.mu, self.mv = (~on_x) * 1.0, (~on_y) * 1.0
+            # (-1)^(k+1) gamma c0 dx^(2k-1) Lap^k is dissipative; applied once per step
+            self.hv_coef = (-1.0) ** (k + 1) * gamma * med.c0 * d.dx ** (2 * k - 1) * d.dt
+        e = pb.exact(x, y, 0.0)
+        self.p, self.u, self.v = e.p.copy(), e.u.copy(), e.v.copy()
+        z = lambda: np.zeros(N)  # noqa: E731
+        self.acc = (z(), z(), z())
+        self.sa = (z(), z(), z())
+        self.sb = (z(), z(), z())
+        self.info = {"n_points": int(N), "n_ghosts": int(gx.size), "stencil": int(n),
+                     "phs": int(m), "degree": int(self.opts.degree)}
+
+    @classmethod
+    def symbol(cls, kx, ky, disc: Discretisation) -> np.ndarray:
+        """``K(k) = sum_s w(s) sin(k.s)`` of the lattice stencil's first-derivative weights
+        (odd on the lattice, so ``D exp(i k.x) = i K exp(i k.x)``)."""
+        o = cls.Options.from_mapping(dict(disc.options))
+        n, m, _, _ = o.resolved()
+        wx, wy, s = _lattice_stencil(o.degree, n, m)
+        phase = np.sin(np.multiply.outer(np.asarray(kx, float), s[:, 0] * disc.dx)
+                       + np.multiply.outer(np.asarray(ky, float), s[:, 1] * disc.dx))
+        return np.stack([phase @ wx, phase @ wy]) / disc.dx
+
+    def _advance(self, nsteps: int) -> None:
+        dt = self.disc.dt
+        y = (self.p, self.u, self.v)
+        w = (self.idx, self.wx, self.wy, self.flip, self.cp, self.cu, self.cv)
+        acc, sa, sb = self.acc, self.sa, self.sb
+        for _ in range(nsteps):
+            ops.rk4_stage(*y, *w, *y, *acc, *sa, dt / 6, dt / 2, True)
+            ops.rk4_stage(*sa, *w, *y, *acc, *sb, dt / 3, dt / 2, False)
+            ops.rk4_stage(*sb, *w, *y, *acc, *sa, dt / 3, dt, False)
+            ops.rk4_stage(*sa, *w, *y, *acc, *sb, dt / 6, 0.0, False)
+            if self.hv:
+                ops.hyperviscosity(*acc, self.idx, self.wh, self.flip, self.hv_coef, self.mp,
+                                   self.mu, self.mv, *y)
+            else:
+                for a, b in zip(y, acc):
+                    a[:] = b
+            self.step += 1
+
+    def _max_pressure(self) -> float:
+        return float(np.max(np.abs(self.p)))
+
+    def fields(self) -> Fields:
+        t = self.step * self.disc.dt
+        x, y = self.x.copy(), self.y.copy()
+        c2 = self.problem.medium.c0 ** 2
+        return Fields(step=self.step, t=t, p=Samples(x, y, t, self.p.copy()),
+                      u=Samples(x, y, t, self.u.copy()), v=Samples(x, y, t, self.v.copy()),
+                      rho=Samples(x, y, t, self.p / c2))
+
+
+@functools.lru_cache(maxsize=16)
+def _lattice_stencil(degree: int, n: int, m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The unit lattice's stencil of the origin: d/dx and d/dy weights and offsets (n, 2)."""
+    r = int(math.ceil(math.sqrt(n))) + 1
+    g = np.arange(-r, r + 1, dtype=float)
+    X, Y = (a.ravel() for a in np.meshgrid(g, g, indexing="ij"))
+    _, st = cKDTree(np.column_stack([X, Y])).query([[0.0, 0.0]], k=n)  # the origin first
+    wx, wy = stencil_weights(X, Y, st, 1.0, degree, m, ("x", "y"))
+    return wx[0], wy[0], np.column_stack([X[st[0]], Y[st[0]]])
+
+
+def _mirror_ghosts(x, y, dom, reach, dx):
+    """Mirror images of the nodes within ``reach`` of each edge (and of each corner, mirrored
+    twice), without those that fall on a node (nodes on an edge) or on one another: positions,
+    source node, and the sign of u and of v in each image."""
+    lines = [("x", dom.xmin), ("x", dom.xmax), ("y", dom.ymin), ("y", dom.ymax)]
+    out = []
+    for axis, c in lines:
+        near = np.flatnonzero(np.abs((x if axis == "x" else y) - c) < reach)
+        gx = 2 * c - x[near] if axis == "x" else x[near]
+        gy = y[near] if axis == "x" else 2 * c - y[near]
+        out.append((gx, gy, near, -1.0 if axis == "x" else 1.0, 1.0 if axis == "x" else -1.0))
+    for cx in (dom.xmin, dom.xmax):
+        for cy in (dom.ymin, dom.ymax):
+            near = np.flatnonzero((np.abs(x - cx) < reach) & (np.abs(y - cy) < reach))
+            out.append((2 * cx - x[near], 2 * cy - y[near], near, -1.0, -1.0))
+    gx = np.concatenate([o[0] for o in out])
+    gy = np.concatenate([o[1] for o in out])
+    src = np.concatenate([o[2] for o in out])
+    su = np.concatenate([np.full(o[2].size, o[3]) for o in out])
+    sv = np.concatenate([np.full(o[2].size, o[4]) for o in out])
+    # drop images that coincide with a node or with an earlier image
+    key = np.round(np.column_stack([gx, gy]) / (1e-6 * dx)).astype(np.int64)
+    nodes = {tuple(r) for r in np.round(np.column_stack([x, y]) / (1e-6 * dx)).astype(np.int64)
+             [(np.abs(x - dom.xmin) < reach) | (np.abs(x - dom.xmax) < reach)
+              | (np.abs(y - dom.ymin) < reach) | (np.abs(y - dom.ymax) < reach)]}
+    keep, seen = np.zeros(gx.size, bool), set()
+    for i, r in enumerate(map(tuple, key)):
+        if r not in nodes and r not in seen:
+            keep[i] = True
+            seen.add(r)
+    return gx[keep], gy[keep], src[keep], su[keep], sv[keep]
+
+
+def operator_matrices(m: RBFFD) -> tuple[np.ndarray, np.ndarray]:
+    """Dense ``L`` (3N, 3N) of the semi-discrete system ``d(p, u, v)/dt = L (p, u, v)`` and
+    ``H`` of the hyperviscosity step (identity when it is off), for spectra of small clouds."""
+    N, n = m.idx.shape
+    L = np.zeros((3 * N, 3 * N))
+    H = np.eye(3 * N)
+    rows = np.repeat(np.arange(N), n)
+    cols = m.idx.ravel().astype(np.int64)
+    f = m.flip.ravel()
+    su, sv = 1.0 - 2.0 * (f & 1), 1.0 - 2.0 * ((f >> 1) & 1)
+    rep = lambda a: np.repeat(a, n)  # noqa: E731
+    np.add.at(L, (rows, N + cols), -rep(m.cp) * m.wx.ravel() * su)
+    np.add.at(L, (rows, 2 * N + cols), -rep(m.cp) * m.wy.ravel() * sv)
+    np.add.at(L, (N + rows, cols), -rep(m.cu) * m.wx.ravel())
+    np.add.at(L, (2 * N + rows, cols), -rep(m.cv) * m.wy.ravel())
+    if m.hv:
+        w = m.hv_coef * m.wh.ravel()
+        np.add.at(H, (rows, cols), rep(m.mp) * w)
+        np.add.at(H, (N + rows, N + cols), rep(m.mu) * w * su)
+        np.add.at(H, (2 * N + rows, 2 * N + cols), rep(m.mv) * w * sv)
+    return L, H
+
+
+def step_matrix(m: RBFFD) -> np.ndarray:
+    """One step as a matrix: ``H`` after classical RK4 of ``dt L``."""
+    L, H = operator_matrices(m)
+    A = m.disc.dt * L
+    A2 = A @ A
+    R = np.eye(A.shape[0]) + A + A2 / 2 + A2 @ A / 6 + A2 @ A2 / 24
+    return H @ R

@@ -1,0 +1,111 @@
+"""RBF-FD weights: polyharmonic splines plus polynomials on scattered nodes [E69].
+
+For a centre node c and its stencil of n nodes x_j, the weights w of a linear operator L
+solve the local saddle-point system
+
+    [ Phi  P ] [w]   [L phi(|x - x_j|) at x_c]
+    [ P^T  0 ] [l] = [L p_a(x) at x_c        ]
+
+with ``Phi_ij = |x_i - x_j|^m`` (odd m) and ``P`` the monomials of total degree <= d. The
+polynomial block makes the weights exact for every polynomial of degree d; the spline part
+fills the rest of the stencil (Flyer, Fornberg, Bayona & Barnett, JCP 321:21, 2016). Each
+system is written in coordinates shifted to the centre and scaled by dx, so that its entries
+are O(1) whatever the spacing, and solved by batched LU.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+#: operators this module builds: first derivatives and the k-th power of the Laplacian
+OPERATORS = ("x", "y", "lap")
+
+
+def monomial_exponents(degree: int) -> np.ndarray:
+    """(a, b) of the monomials x^a y^b with a + b <= degree, by total degree."""
+    return np.array([(t - b, b) for t in range(degree + 1) for b in range(t + 1)], dtype=int)
+
+
+def n_monomials(degree: int) -> int:
+    return (degree + 1) * (degree + 2) // 2
+
+
+def _lap_k_phs(r: np.ndarray, m: int, k: int) -> np.ndarray:
+    """``Lap^k r^m`` in 2D: ``prod_{i<k} (m - 2i)^2 r^(m - 2k)`` (``Lap r^m = m^2 r^(m-2)``)."""
+    c = math.prod((m - 2 * i) ** 2 for i in range(k))
+    return c * r ** (m - 2 * k)
+
+
+def _lap_k_monomials(exps: np.ndarray, k: int) -> np.ndarray:
+    """``Lap^k`` of each monomial x^a y^b at the origin: nonzero only for a + b = 2k, where it
+    is the sum over i of C(k, i) a! b! [a = 2i, b = 2(k - i)]."""
+    out = np.zeros(len(exps))
+    for row, (a, b) in enumerate(exps):
+        if a + b == 2 * k and a % 2 == 0:
+            out[row] = math.comb(k, a // 2) * math.factorial(a) * math.factorial(b)
+    return out
+
+
+def _systems(x, y, st, dx, exps, phs):
+    """The scaled saddle-point matrices (b, n + npoly, n + npoly) of the stencils ``st``, and
+    the stencil nodes' scaled offsets from their centres."""
+    n, npoly = st.shape[1], len(exps)
+    X = (x[st] - x[st[:, :1]]) / dx  # shifted to the centre and scaled
+    Y = (y[st] - y[st[:, :1]]) / dx
+    R = np.hypot(X[:, :, None] - X[:, None, :], Y[:, :, None] - Y[:, None, :])
+    P = X[:, :, None] ** exps[:, 0] * Y[:, :, None] ** exps[:, 1]  # (b, n, npoly)
+    A = np.zeros((st.shape[0], n + npoly, n + npoly))
+    A[:, :n, :n] = R**phs
+    A[:, :n, n:] = P
+    A[:, n:, :n] = P.transpose(0, 2, 1)
+    return A, X, Y
+
+
+def condition_numbers(x: np.ndarray, y: np.ndarray, stencils: np.ndarray, dx: float,
+                      degree: int, phs: int) -> np.ndarray:
+    """2-norm condition number of each stencil's scaled local system."""
+    A, _, _ = _systems(x, y, stencils, dx, monomial_exponents(degree), phs)
+    return np.linalg.cond(A)
+
+
+def stencil_weights(x: np.ndarray, y: np.ndarray, stencils: np.ndarray, dx: float,
+                    degree: int, phs: int, ops: tuple[str, ...], k: int = 1,
+                    chunk: int = 2048) -> list[np.ndarray]:
+    """Weights (N, n) of each operator in ``ops`` at every node, from the stencils (N, n)
+    whose column 0 is the centre node: ``"x"``, ``"y"`` (first derivatives) or ``"lap"``
+    (``Lap^k``). One LU per stencil serves every operator."""
+    for op in ops:
+        if op not in OPERATORS:
+            raise ValueError(f"unknown operator {op!r}; valid: {', '.join(OPERATORS)}")
+    if phs % 2 == 0 or phs < 1:
+        raise ValueError(f"the polyharmonic spline power must be odd and positive, got {phs}")
+    if "lap" in ops and phs <= 2 * k:
+        raise ValueError(f"Lap^{k} of r^{phs} is singular at the centre: the power must be "
+                         f"above {2 * k}")
+    exps = monomial_exponents(degree)
+    npoly = len(exps)
+    N, n = stencils.shape
+    if n < npoly:
+        raise ValueError(f"a stencil of {n} nodes cannot carry degree {degree}: it needs at "
+                         f"least {npoly} (the monomials of degree <= {degree})")
+    out = [np.empty((N, n)) for _ in ops]
+    scale = {"x": 1.0 / dx, "y": 1.0 / dx, "lap": dx ** (-2 * k)}
+    lap_poly = _lap_k_monomials(exps, k)
+    for s in range(0, N, chunk):
+        st = stencils[s:s + chunk]
+        A, X, Y = _systems(x, y, st, dx, exps, phs)
+        rc = np.hypot(X, Y)  # distance of each stencil node to the centre
+        rhs = np.zeros((st.shape[0], n + npoly, len(ops)))
+        for c, op in enumerate(ops):
+            if op in ("x", "y"):
+                # d/dx of |x - x_j|^m at the centre x = 0: m r^(m-2) (0 - X_j)
+                rhs[:, :n, c] = -phs * rc ** (phs - 2) * (X if op == "x" else Y)
+                rhs[:, n + (1 if op == "x" else 2), c] = 1.0  # d/dx x = 1, d/dy y = 1
+            else:
+                rhs[:, :n, c] = _lap_k_phs(rc, phs, k)
+                rhs[:, n:, c] = lap_poly
+        sol = np.linalg.solve(A, rhs)
+        for c, op in enumerate(ops):
+            out[c][s:s + chunk] = sol[:, :n, c] * scale[op]
+    return out

@@ -1,0 +1,183 @@
+"""rbffd [E68]-[E71]: weights exact for polynomials, antisymmetric on the lattice, the
+spectrum with and without hyperviscosity, convergence on the Gaussian pulse, bounded energy,
+refusals."""
+from __future__ import annotations
+
+import math
+import tracemalloc
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from harness.analysis.norms import error_norms
+from methods import resolve_discretisation
+from methods.layouts import perturb
+from methods.rbffd.solver import RBFFD, operator_matrices, step_matrix
+from methods.rbffd.weights import monomial_exponents, stencil_weights
+from problems.gaussian import GaussianPulse
+from problems.wall import WallPulse
+
+#: degree -> (stencil, spline power) of the defaults
+STENCILS = {2: (21, 3), 4: (37, 5), 6: (61, 7)}
+
+
+def _cloud(delta: float, dx: float = 0.1, n: int = 10):
+    g = np.arange(-n, n + 1) * dx
+    X, Y = np.meshgrid(g, g, indexing="ij")
+    return perturb(X.ravel(), Y.ravel(), np.ones(X.size, bool), delta, dx, 0)
+
+
+@pytest.mark.parametrize("delta", [0.0, 0.1, 0.25])
+@pytest.mark.parametrize("degree", [2, 4, 6])
+def test_derivatives_of_every_monomial_exact(degree, delta):
+    """[E69]: d/dx and d/dy of every monomial of degree <= d, about an off-node point, are
+    exact to 1e-10 relative at the central nodes, on regular and perturbed layouts."""
+    dx = 0.1
+    x, y = _cloud(delta, dx)
+    n, m = STENCILS[degree]
+    c = np.flatnonzero((np.abs(x) < 3 * dx) & (np.abs(y) < 3 * dx))
+    _, st = cKDTree(np.column_stack([x, y])).query(np.column_stack([x[c], y[c]]), k=n)
+    wx, wy = stencil_weights(x, y, st, dx, degree, m, ("x", "y"))
+    X, Y = x - 0.05, y + 0.02
+    for a, b in monomial_exponents(degree):
+        f = X**a * Y**b
+        fx = a * X ** max(a - 1, 0) * Y**b
+        fy = b * X**a * Y ** max(b - 1, 0)
+        for w, exact in ((wx, fx), (wy, fy)):
+            num = np.sum(w * f[st], axis=1)
+            scale = max(np.max(np.abs(exact[c])), 1.0)
+            assert np.max(np.abs(num - exact[c])) <= 1e-10 * scale, (a, b)
+
+
+def test_lattice_weights_are_antisymmetric():
+    """On the regular lattice a node's stencil is symmetric, so its d/dx weights are odd:
+    ``w(-s) = -w(s)`` to round-off, and they sum to 0."""
+    x, y = _cloud(0.0)
+    c = np.flatnonzero((x == 0) & (y == 0))
+    _, st = cKDTree(np.column_stack([x, y])).query(np.column_stack([x[c], y[c]]), k=37)
+    (w,) = stencil_weights(x, y, st, 0.1, 4, 5, ("x",))
+    s = np.column_stack([x[st[0]], y[st[0]]])
+    partner = cKDTree(s).query(-s)[1]
+    assert np.max(np.abs(w[0] + w[0][partner])) <= 1e-12 * np.max(np.abs(w))
+    assert abs(w[0].sum()) <= 1e-12 * np.max(np.abs(w))
+
+
+def _patch(degree: int, delta: float, hv: str = "on") -> RBFFD:
+    g = GaussianPulse(half_width=1.2, b=0.3)
+    d = resolve_discretisation(g, dx=0.1, cfl=0.9, layout="perturbed" if delta else "regular",
+                               delta=delta, seed=0, degree=degree, hyperviscosity=hv)
+    return RBFFD(g, d)
+
+
+@pytest.mark.parametrize("degree", [2, 4, 6])
+def test_spectrum_with_and_without_hyperviscosity(degree):
+    """[E70] on a 25 x 25 patch with mirror edges at C 0.9: without hyperviscosity the 10 %
+    layout's operator has eigenvalues of positive real part (above 1e-3 c0/dx: what the term
+    is for); with it, one step's largest amplification is 1 to round-off at 10 % and within
+    1e-8 at 25 %. On the regular lattice the operator is skew: largest real part below
+    1e-10 c0/dx."""
+    c0_dx = 340.0 / 0.1
+    L, _ = operator_matrices(_patch(degree, 0.0, "off"))
+    assert np.max(np.linalg.eigvals(L).real) < 1e-10 * c0_dx
+    L, _ = operator_matrices(_patch(degree, 0.1, "off"))
+    assert np.max(np.linalg.eigvals(L).real) > 1e-3 * c0_dx
+    for delta, bound in ((0.1, 1e-12), (0.25, 1e-8)):
+        growth = np.max(np.abs(np.linalg.eigvals(step_matrix(_patch(degree, delta))))) - 1
+        assert growth < bound, (delta, growth)
+
+
+def _eps(dx: float, degree: int = 4, delta: float = 0.0, hv: str = "on", t: float = 0.02):
+    # half-width 9: at 0.02 s the pulse (c0 t = 6.8 m, support about 2 m) meets no edge
+    g = GaussianPulse(half_width=9.0)
+    d = resolve_discretisation(g, dx=dx, cfl=0.9, layout="perturbed" if delta else "regular",
+                               delta=delta, seed=0, degree=degree, hyperviscosity=hv)
+    return error_norms(g, RBFFD(g, d).advance_to(t))["eps_pre"]
+
+
+DXS = [0.12, 0.09, 0.06]
+
+
+@pytest.mark.parametrize("delta", [0.0, 0.1])
+def test_degree_4_converges_at_order_3_5(order, delta):
+    """Gaussian pulse, eps_pre at 0.02 s, C 0.9: the least-squares order of degree 4 over
+    dx 0.12, 0.09, 0.06 (4.2 to 8.3 points per half-width) is at least 3.5 on the regular and
+    the 10 % layout."""
+    eps = [_eps(dx, 4, delta) for dx in DXS]
+    assert order(DXS, eps) >= 3.5, eps
+    assert eps[0] > eps[1] > eps[2]
+
+
+def test_degree_2_converges_at_order_1_8(order):
+    eps = [_eps(dx, 2, 0.1) for dx in DXS]
+    assert order(DXS, eps) >= 1.8, eps
+
+
+def test_quarter_perturbation_within_twice_the_tenth():
+    """Degree 4 at dx 0.09: the 25 % layout's error within 2x of the 10 % one's."""
+    assert _eps(0.09, 4, 0.25) <= 2 * _eps(0.09, 4, 0.1)
+
+
+def test_hyperviscosity_costs_no_accuracy():
+    """[E70] changes eps_pre by less than 1 % on the regular lattice (where the operator is
+    stable without it)."""
+    a, b = _eps(0.12, 4, 0.0, "on"), _eps(0.12, 4, 0.0, "off")
+    assert abs(a / b - 1) < 0.01
+
+
+def _energy(m: RBFFD) -> float:
+    med = m.problem.medium
+    return float(np.sum(m.p**2 / (med.rho0 * med.c0**2) + med.rho0 * (m.u**2 + m.v**2)))
+
+
+def test_long_run_on_the_quarter_layout_keeps_the_energy_bounded():
+    """Ten times the Gaussian's last output time (0.4 s, 1500 steps of C 0.9, c0 t = 136 m
+    on a 4 m box with mirror edges: the pulse crosses it 34 times) on the 25 % layout: the
+    energy never exceeds its initial value by more than its quadrature error on a perturbed
+    layout (1e-3), and the fields stay bounded."""
+    g = GaussianPulse(half_width=2.0, b=0.3)
+    m = RBFFD(g, resolve_discretisation(g, dx=0.1, cfl=0.9, layout="perturbed", delta=0.25,
+                                        seed=1))
+    e0 = _energy(m)
+    es = []
+    for k in range(1, 11):
+        m.advance_to(0.04 * k)
+        es.append(_energy(m))
+    assert max(es) <= e0 * (1 + 1e-3), es
+    assert es[-1] > 0.5 * e0  # damped a little, not wiped out
+
+
+def test_stepping_allocates_nothing():
+    g = GaussianPulse(half_width=2.0)
+    m = RBFFD(g, resolve_discretisation(g, dx=0.1, cfl=0.9))
+    m.advance_to(2 * m.disc.dt)
+    tracemalloc.start()
+    m._advance(20)
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    assert peak < 64 * 1024, peak
+
+
+@pytest.mark.parametrize("opts, match", [
+    ({"degree": 4, "stencil": 14}, "minimum is 15"),
+    ({"degree": 2, "phs": 4}, "odd"),
+    ({"degree": 3}, "valid choices"),
+])
+def test_bad_options_refused_before_any_work(opts, match):
+    g = GaussianPulse()
+    with pytest.raises(ValueError, match=match):
+        RBFFD(g, resolve_discretisation(g, dx=0.24, cfl=0.5, **opts))
+
+
+def test_courant_beyond_the_limit_refused():
+    g = GaussianPulse()
+    d = resolve_discretisation(g, dx=0.24, cfl=1.0)
+    lim = RBFFD.cfl_limit(d)
+    with pytest.raises(ValueError, match="limit"):
+        RBFFD(g, resolve_discretisation(g, dx=0.24, cfl=1.01 * lim))
+
+
+def test_obstacles_refused_with_the_reason():
+    pb = WallPulse(theta=30.0)
+    with pytest.raises(ValueError, match="obstacles"):
+        RBFFD(pb, resolve_discretisation(pb, dx=0.24, cfl=0.5))
