@@ -21,6 +21,10 @@ from ..options import MethodOptions, option
 from . import ops
 from .weights import n_monomials, stencil_weights
 
+#: the largest Courant number at which one step's amplification stays within 1e-8 of 1 on
+#: 25 x 25 patches (regular and 25 % perturbed, seed 0; docs/rbffd.md), rounded down, for the
+#: default stencil, spline and hyperviscosity of each degree
+MEASURED_LIMIT = {2: 1.39, 4: 1.12, 6: 0.94}
 #: degree -> (stencil nodes, spline power, hyperviscosity k, gamma); the hyperviscosity
 #: stencil carries polynomials of degree min(2k, what the stencil holds) with the spline
 #: r^(2k+3): then its symbol on the lattice is sign-definite (docs/rbffd.md)
@@ -31,7 +35,7 @@ DEFAULTS = {2: (21, 3, 2, 4e-3), 4: (37, 5, 3, 5e-4), 6: (61, 7, 3, 1e-5)}
 class RBFFDOptions(MethodOptions):
     """Options of ``rbffd``; 0 means the degree's default."""
 
-    degree: int = option(4, "rbffd polynomial degree [E69]", choices=(2, 4, 6), type=int)
+    degree: int = option(4, "rbffd polynomial degree [E69]: 2, 4 or 6", type=int)
     stencil: int = option(0, "rbffd stencil nodes (0: 21 / 37 / 61 by degree)", type=int)
     phs: int = option(0, "rbffd polyharmonic spline power, odd (0: 3 / 5 / 7 by degree)",
                       type=int)
@@ -40,6 +44,8 @@ class RBFFDOptions(MethodOptions):
 
     def validate(self) -> None:
         super().validate()
+        if self.degree not in DEFAULTS:
+            raise ValueError(f"unknown --degree {self.degree!r}; valid choices: 2, 4, 6")
         n, m, _, _ = self.resolved()
         if n < n_monomials(self.degree):
             raise ValueError(f"--stencil {n} is too small for degree {self.degree}: the "
@@ -122,6 +128,19 @@ class RBFFD(Method):
         self.sb = (z(), z(), z())
         self.info = {"n_points": int(N), "n_ghosts": int(gx.size), "stencil": int(n),
                      "phs": int(m), "degree": int(self.opts.degree)}
+
+    @classmethod
+    def cfl_limit(cls, disc: Discretisation) -> float:
+        """The measured limit of the default stencils (:data:`MEASURED_LIMIT`); otherwise
+        RK4's reach on the imaginary axis over the lattice symbol, ``2 sqrt(2) / max |K| dx``
+        (without hyperviscosity a perturbed layout is unstable at any C)."""
+        o = cls.Options.from_mapping(dict(disc.options))
+        if not (o.stencil or o.phs) and o.hyperviscosity == "on":
+            return MEASURED_LIMIT[o.degree]
+        k = np.linspace(-math.pi, math.pi, 129)
+        KX, KY = np.meshgrid(k, k)
+        K = cls.symbol(KX, KY, Discretisation.make(dx=1.0, h=1.0, dt=1.0, **o.as_dict()))
+        return float(2 * math.sqrt(2) / np.max(np.hypot(K[0], K[1])))
 
     @classmethod
     def symbol(cls, kx, ky, disc: Discretisation) -> np.ndarray:

@@ -53,12 +53,20 @@ def _systems(x, y, st, dx, exps, phs):
     n, npoly = st.shape[1], len(exps)
     X = (x[st] - x[st[:, :1]]) / dx  # shifted to the centre and scaled
     Y = (y[st] - y[st[:, :1]]) / dx
-    R = np.hypot(X[:, :, None] - X[:, None, :], Y[:, :, None] - Y[:, None, :])
-    P = X[:, :, None] ** exps[:, 0] * Y[:, :, None] ** exps[:, 1]  # (b, n, npoly)
     A = np.zeros((st.shape[0], n + npoly, n + npoly))
-    A[:, :n, :n] = R**phs
-    A[:, :n, n:] = P
-    A[:, n:, :n] = P.transpose(0, 2, 1)
+    # r^m by products (an odd m: r (r^2)^((m-1)/2)), not by pow, which is slow
+    R2 = (X[:, :, None] - X[:, None, :]) ** 2 + (Y[:, :, None] - Y[:, None, :]) ** 2
+    Phi = np.sqrt(R2)
+    for _ in range(phs // 2):
+        Phi *= R2
+    A[:, :n, :n] = Phi
+    d = int(exps.sum(axis=1).max())
+    Xp, Yp = [np.ones_like(X)], [np.ones_like(Y)]
+    for _ in range(d):
+        Xp.append(Xp[-1] * X)
+        Yp.append(Yp[-1] * Y)
+    for c, (ea, eb) in enumerate(exps):
+        A[:, :n, n + c] = A[:, n + c, :n] = Xp[ea] * Yp[eb]
     return A, X, Y
 
 

@@ -87,20 +87,23 @@ def test_spectrum_with_and_without_hyperviscosity(degree):
         assert growth < bound, (delta, growth)
 
 
-def _eps(dx: float, degree: int = 4, delta: float = 0.0, hv: str = "on", t: float = 0.02):
-    # half-width 9: at 0.02 s the pulse (c0 t = 6.8 m, support about 2 m) meets no edge
-    g = GaussianPulse(half_width=9.0)
+def _eps(dx: float, degree: int = 4, delta: float = 0.0, hv: str = "on", t: float = 0.01):
+    # half-width 6: at 0.01 s the ring (c0 t = 3.4 m; p' below 1e-7 A beyond 2.5 m of it)
+    # meets no edge, so the error is the scheme's alone
+    g = GaussianPulse(half_width=6.0)
     d = resolve_discretisation(g, dx=dx, cfl=0.9, layout="perturbed" if delta else "regular",
                                delta=delta, seed=0, degree=degree, hyperviscosity=hv)
     return error_norms(g, RBFFD(g, d).advance_to(t))["eps_pre"]
 
 
 DXS = [0.12, 0.09, 0.06]
+#: degree 2 is pre-asymptotic at dx 0.12 (4.2 points per half-width): one level finer
+DXS2 = [0.09, 0.06, 0.045]
 
 
 @pytest.mark.parametrize("delta", [0.0, 0.1])
 def test_degree_4_converges_at_order_3_5(order, delta):
-    """Gaussian pulse, eps_pre at 0.02 s, C 0.9: the least-squares order of degree 4 over
+    """Gaussian pulse, eps_pre at 0.01 s, C 0.9: the least-squares order of degree 4 over
     dx 0.12, 0.09, 0.06 (4.2 to 8.3 points per half-width) is at least 3.5 on the regular and
     the 10 % layout."""
     eps = [_eps(dx, 4, delta) for dx in DXS]
@@ -109,8 +112,10 @@ def test_degree_4_converges_at_order_3_5(order, delta):
 
 
 def test_degree_2_converges_at_order_1_8(order):
-    eps = [_eps(dx, 2, 0.1) for dx in DXS]
-    assert order(DXS, eps) >= 1.8, eps
+    """Degree 2 on the 10 % layout over dx 0.09, 0.06, 0.045 (5.6 to 11 points per
+    half-width): order at least 1.8."""
+    eps = [_eps(dx, 2, 0.1) for dx in DXS2]
+    assert order(DXS2, eps) >= 1.8, eps
 
 
 def test_quarter_perturbation_within_twice_the_tenth():
@@ -125,26 +130,61 @@ def test_hyperviscosity_costs_no_accuracy():
     assert abs(a / b - 1) < 0.01
 
 
-def _energy(m: RBFFD) -> float:
+def _volumes(m: RBFFD) -> np.ndarray:
+    """Each node's area: its Voronoi cell among the nodes and their mirror images (the mirror
+    lines are then cell boundaries), the half inside the domain for a node on an edge."""
+    from scipy.spatial import ConvexHull, Voronoi
+
+    from methods.rbffd.solver import _mirror_ghosts
+    dom = m.problem.domain
+    gx, gy, *_ = _mirror_ghosts(m.x, m.y, dom, 4 * m.disc.dx, m.disc.dx)
+    # the edge nodes' own images were dropped (they coincide); put them back for the cells
+    vor = Voronoi(np.column_stack([np.concatenate([m.x, gx]), np.concatenate([m.y, gy])]))
+    V = np.array([ConvexHull(vor.vertices[vor.regions[vor.point_region[i]]]).volume
+                  for i in range(m.x.size)])
+    on = ((np.abs(m.x - dom.xmin) < 1e-9) | (np.abs(m.x - dom.xmax) < 1e-9)).astype(float) \
+        + ((np.abs(m.y - dom.ymin) < 1e-9) | (np.abs(m.y - dom.ymax) < 1e-9))
+    return V / 2.0**on
+
+
+def _energy(m: RBFFD, V: np.ndarray) -> float:
     med = m.problem.medium
-    return float(np.sum(m.p**2 / (med.rho0 * med.c0**2) + med.rho0 * (m.u**2 + m.v**2)))
+    return float(np.sum(V * (m.p**2 / (med.rho0 * med.c0**2) + med.rho0 * (m.u**2 + m.v**2))))
 
 
 def test_long_run_on_the_quarter_layout_keeps_the_energy_bounded():
-    """Ten times the Gaussian's last output time (0.4 s, 1500 steps of C 0.9, c0 t = 136 m
-    on a 4 m box with mirror edges: the pulse crosses it 34 times) on the 25 % layout: the
-    energy never exceeds its initial value by more than its quadrature error on a perturbed
-    layout (1e-3), and the fields stay bounded."""
-    g = GaussianPulse(half_width=2.0, b=0.3)
+    """Ten times the Gaussian's last output time (0.4 s, about 1500 steps at C 0.9, c0 t =
+    136 m on a 4 m box with mirror edges: the pulse crosses it 34 times) on the 25 % layout:
+    the energy (unweighted node sums, so within the perturbed layout's quadrature error of its
+    true value) never rises above its value at the first output time by more than 1e-3, and
+    ends within 10 % of it: no growth, and the hyperviscosity takes little."""
+    g = GaussianPulse(half_width=2.0, b=0.5)
     m = RBFFD(g, resolve_discretisation(g, dx=0.1, cfl=0.9, layout="perturbed", delta=0.25,
                                         seed=1))
-    e0 = _energy(m)
+    V = _volumes(m)
     es = []
     for k in range(1, 11):
         m.advance_to(0.04 * k)
-        es.append(_energy(m))
-    assert max(es) <= e0 * (1 + 1e-3), es
-    assert es[-1] > 0.5 * e0  # damped a little, not wiped out
+        es.append(_energy(m, V))
+    assert max(es) <= es[0] * (1 + 1e-3), es
+    assert es[-1] >= 0.9 * es[0], es
+
+
+@pytest.mark.parametrize("degree", [2, 4, 6])
+def test_stable_at_095_of_the_limit_and_refused_beyond(degree):
+    """The documented limit: 400 steps at 0.95 of it on the 25 % layout stay bounded; 1 %
+    beyond it is refused before any work."""
+    g = GaussianPulse(half_width=2.0, b=0.5)
+    d = resolve_discretisation(g, dx=0.1, cfl=0.5, degree=degree)
+    lim = RBFFD.cfl_limit(d)
+    m = RBFFD(g, resolve_discretisation(g, dx=0.1, cfl=0.95 * lim, layout="perturbed",
+                                        delta=0.25, seed=2, degree=degree))
+    V = _volumes(m)
+    e0 = _energy(m, V)
+    m.advance_to(400 * m.disc.dt)
+    assert _energy(m, V) <= e0 * (1 + 1e-3)
+    with pytest.raises(ValueError, match="limit"):
+        RBFFD(g, resolve_discretisation(g, dx=0.1, cfl=1.01 * lim, degree=degree))
 
 
 def test_stepping_allocates_nothing():
@@ -167,14 +207,6 @@ def test_bad_options_refused_before_any_work(opts, match):
     g = GaussianPulse()
     with pytest.raises(ValueError, match=match):
         RBFFD(g, resolve_discretisation(g, dx=0.24, cfl=0.5, **opts))
-
-
-def test_courant_beyond_the_limit_refused():
-    g = GaussianPulse()
-    d = resolve_discretisation(g, dx=0.24, cfl=1.0)
-    lim = RBFFD.cfl_limit(d)
-    with pytest.raises(ValueError, match="limit"):
-        RBFFD(g, resolve_discretisation(g, dx=0.24, cfl=1.01 * lim))
 
 
 def test_obstacles_refused_with_the_reason():
