@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import math
-import tracemalloc
 
 import numpy as np
 import pytest
@@ -14,6 +13,8 @@ from problems import GaussianPulse
 from problems.cylinder import CylinderPulse
 from problems.interface import InterfacePulse
 from problems.wall import WallPulse
+
+from ..stepping import stepping_peak
 
 COMBOS = [(2, "leapfrog"), (4, "leapfrog"), (4, "dablain"), (2, "dablain")]
 #: [E67]: stable_w / max|K| dx
@@ -154,12 +155,7 @@ def test_stepping_allocates_nothing():
         g = GaussianPulse() if not kw else pb
         m = get_method("fdtd")(g, resolve_discretisation(g, dx=0.24, cfl=0.5, fdtd_order=4,
                                                          fdtd_time="dablain", **kw))
-        m.advance_to(2 * m.disc.dt)
-        tracemalloc.start()
-        m._advance(20)
-        _, peak = tracemalloc.get_traced_memory()
-        tracemalloc.stop()
-        assert peak < 64 * 1024, peak
+        assert stepping_peak(m) < 64 * 1024
 
 
 def test_order_2_is_the_default_and_bitwise_yee():

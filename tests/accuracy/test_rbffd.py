@@ -4,7 +4,6 @@ refusals."""
 from __future__ import annotations
 
 import math
-import tracemalloc
 
 import numpy as np
 import pytest
@@ -17,6 +16,8 @@ from methods.rbffd.solver import RBFFD, operator_matrices, step_matrix
 from methods.rbffd.weights import monomial_exponents, stencil_weights
 from problems.gaussian import GaussianPulse
 from problems.wall import WallPulse
+
+from ..stepping import stepping_peak
 
 #: degree -> (stencil, spline power) of the defaults
 STENCILS = {2: (21, 3), 4: (37, 5), 6: (61, 7)}
@@ -190,12 +191,7 @@ def test_stable_at_095_of_the_limit_and_refused_beyond(degree):
 def test_stepping_allocates_nothing():
     g = GaussianPulse(half_width=2.0)
     m = RBFFD(g, resolve_discretisation(g, dx=0.1, cfl=0.9))
-    m.advance_to(2 * m.disc.dt)
-    tracemalloc.start()
-    m._advance(20)
-    _, peak = tracemalloc.get_traced_memory()
-    tracemalloc.stop()
-    assert peak < 64 * 1024, peak
+    assert stepping_peak(m) < 64 * 1024
 
 
 @pytest.mark.parametrize("opts, match", [
