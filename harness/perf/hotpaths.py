@@ -221,13 +221,12 @@ def rbffd_stage(n_points: float = 2.5e5, n: int = 37) -> Workload:
     wx, wy = rng.standard_normal(idx.shape), rng.standard_normal(idx.shape)
     flip = np.zeros(idx.shape, np.int8)
     N = X.size
-    f = [rng.standard_normal(N) * 1e-3 for _ in range(3)]
-    scales = [np.full(N, 1.0) for _ in range(3)]
-    work = [np.zeros(N) for _ in range(9)]
+    q = rng.standard_normal((N, 3)) * 1e-3
+    c = np.ones((N, 3))
+    q0, acc, out = (np.zeros((N, 3)) for _ in range(3))
 
     def run():
-        rbffd_ops.rk4_stage(*f, idx, wx, wy, flip, *scales, *work[:3], *work[3:6], *work[6:],
-                            0.1, 0.1, False)
+        rbffd_ops.rk4_stage(q, idx, wx, wy, flip, c, q0, acc, out, 0.1, 0.1, False)
     run()
     return Workload("rbffd_stage", run, float(N), "node-stages")
 

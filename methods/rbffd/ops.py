@@ -4,9 +4,8 @@ RK4 stage [E71], and the hyperviscosity step [E70].
 A stencil is a row of ``idx`` (N, n), the source node of each entry, with the weights of
 ``d/dx`` and ``d/dy`` in ``wx``, ``wy``. Mirror ghosts are not stored: an entry that stands
 for a ghost points at its source node, and ``flip`` (int8) says whether the mirror reverses
-that node's u (bit 0) and v (bit 1). Per node, ``cp``, ``cu``, ``cv`` scale the rates
-(``rho0 c0^2`` and ``1/rho0``; 0 where a field is held: the normal velocity of a wall node, the
-fields of driven and copied nodes).
+that node's u (bit 0) and v (bit 1). Per node, ``c`` scales the three rates (0 where a field
+is held: the normal velocity of a wall node, the fields of driven and copied nodes).
 """
 from __future__ import annotations
 
@@ -19,11 +18,11 @@ def _signs(f):
 
 
 @njit(cache=True, parallel=True, fastmath=False)
-def rk4_stage(p, u, v, idx, wx, wy, flip, cp, cu, cv, p0, u0, v0, ap, au, av, op, ou, ov,
-              a, b, first):
-    """One RK4 stage at every node i from the stage state (p, u, v): ``k = f(p, u, v)``
-    [E68], then ``acc += a k`` (``acc = y0 + a k`` on the first stage) and
-    ``out = y0 + b k`` (the next stage's state)."""
+def rk4_stage(q, idx, wx, wy, flip, c, q0, acc, out, a, b, first):
+    """One RK4 stage at every node i from the stage state ``q`` (N, 3: p', u, v, one row a
+    node so that a neighbour's three values are one gather): ``k = f(q)`` [E68], then
+    ``acc += a k`` (``acc = q0 + a k`` on the first stage) and ``out = q0 + b k`` (the next
+    stage's state). ``c`` (N, 3): the rates' scales ``-rho0 c0^2``, ``-1/rho0``, ``-1/rho0``."""
     n_nodes, n = idx.shape
     for i in prange(n_nodes):
         gp = 0.0
@@ -32,29 +31,27 @@ def rk4_stage(p, u, v, idx, wx, wy, flip, cp, cu, cv, p0, u0, v0, ap, au, av, op
         for s in range(n):  # one pass over the stencil for the gradient and the divergence
             j = idx[i, s]
             su, sv = _signs(flip[i, s])
-            pj = p[j]
+            pj, uj, vj = q[j, 0], q[j, 1], q[j, 2]
             gx += wx[i, s] * pj
             gy += wy[i, s] * pj
-            gp += wx[i, s] * (su * u[j]) + wy[i, s] * (sv * v[j])
-        kp = -cp[i] * gp
-        ku = -cu[i] * gx
-        kv = -cv[i] * gy
+            gp += wx[i, s] * (su * uj) + wy[i, s] * (sv * vj)
+        k0, k1, k2 = c[i, 0] * gp, c[i, 1] * gx, c[i, 2] * gy
         if first:
-            ap[i] = p0[i] + a * kp
-            au[i] = u0[i] + a * ku
-            av[i] = v0[i] + a * kv
+            acc[i, 0] = q0[i, 0] + a * k0
+            acc[i, 1] = q0[i, 1] + a * k1
+            acc[i, 2] = q0[i, 2] + a * k2
         else:
-            ap[i] += a * kp
-            au[i] += a * ku
-            av[i] += a * kv
-        op[i] = p0[i] + b * kp
-        ou[i] = u0[i] + b * ku
-        ov[i] = v0[i] + b * kv
+            acc[i, 0] += a * k0
+            acc[i, 1] += a * k1
+            acc[i, 2] += a * k2
+        out[i, 0] = q0[i, 0] + b * k0
+        out[i, 1] = q0[i, 1] + b * k1
+        out[i, 2] = q0[i, 2] + b * k2
 
 
 @njit(cache=True, parallel=True, fastmath=False)
-def hyperviscosity(p, u, v, idx, wh, flip, coef, mp, mu, mv, op, ou, ov):
-    """``out = y + coef m Lap^k y`` for each field [E70]; ``m`` (per node, 0 or 1) holds the
+def hyperviscosity(q, idx, wh, flip, coef, m, out):
+    """``out = q + coef m Lap^k q`` for each field [E70]; ``m`` (N, 3, 0 or 1) holds the
     fields a boundary sets."""
     n_nodes, n = idx.shape
     for i in prange(n_nodes):
@@ -65,9 +62,9 @@ def hyperviscosity(p, u, v, idx, wh, flip, coef, mp, mu, mv, op, ou, ov):
             j = idx[i, s]
             su, sv = _signs(flip[i, s])
             w = wh[i, s]
-            hp += w * p[j]
-            hu += w * (su * u[j])
-            hv += w * (sv * v[j])
-        op[i] = p[i] + coef * mp[i] * hp
-        ou[i] = u[i] + coef * mu[i] * hu
-        ov[i] = v[i] + coef * mv[i] * hv
+            hp += w * q[j, 0]
+            hu += w * (su * q[j, 1])
+            hv += w * (sv * q[j, 2])
+        out[i, 0] = q[i, 0] + coef * m[i, 0] * hp
+        out[i, 1] = q[i, 1] + coef * m[i, 1] * hu
+        out[i, 2] = q[i, 2] + coef * m[i, 2] * hv

@@ -109,23 +109,19 @@ class RBFFD(Method):
         self.flip = np.where(ghost, (sgu[g] < 0) * 1 + (sgv[g] < 0) * 2, 0).astype(np.int8)
         self.wx, self.wy = wx, wy
         K, ir = med.rho0 * med.c0**2, 1.0 / med.rho0
-        self.cp = np.full(N, K)
-        self.cu = np.where(on_x, 0.0, ir)  # the normal velocity of a wall node stays 0
-        self.cv = np.where(on_y, 0.0, ir)
+        # the rates' scales; the normal velocity of a wall node stays 0
+        self.c = np.column_stack([np.full(N, -K), np.where(on_x, 0.0, -ir),
+                                  np.where(on_y, 0.0, -ir)])
         self.hv = self.opts.hyperviscosity == "on"
         if self.hv:
             hv_deg = max(q for q in range(0, 2 * k + 1, 2) if n_monomials(q) <= n)
             self.wh, = stencil_weights(X, Y, st, d.dx, hv_deg, 2 * k + 3, ("lap",), k)
-            self.mp = np.ones(N)
-            self.mu, self.mv = (~on_x) * 1.0, (~on_y) * 1.0
+            self.m = np.column_stack([np.ones(N), (~on_x) * 1.0, (~on_y) * 1.0])
             # (-1)^(k+1) gamma c0 dx^(2k-1) Lap^k is dissipative; applied once per step
             self.hv_coef = (-1.0) ** (k + 1) * gamma * med.c0 * d.dx ** (2 * k - 1) * d.dt
         e = pb.exact(x, y, 0.0)
-        self.p, self.u, self.v = e.p.copy(), e.u.copy(), e.v.copy()
-        z = lambda: np.zeros(N)  # noqa: E731
-        self.acc = (z(), z(), z())
-        self.sa = (z(), z(), z())
-        self.sb = (z(), z(), z())
+        self.q = np.ascontiguousarray(np.column_stack([e.p, e.u, e.v]))
+        self.acc, self.sa, self.sb = (np.zeros((N, 3)) for _ in range(3))
         self.info = {"n_points": int(N), "n_ghosts": int(gx.size), "stencil": int(n),
                      "phs": int(m), "degree": int(self.opts.degree)}
 
@@ -153,22 +149,31 @@ class RBFFD(Method):
                        + np.multiply.outer(np.asarray(ky, float), s[:, 1] * disc.dx))
         return np.stack([phase @ wx, phase @ wy]) / disc.dx
 
+    @property
+    def p(self) -> np.ndarray:
+        return self.q[:, 0]
+
+    @property
+    def u(self) -> np.ndarray:
+        return self.q[:, 1]
+
+    @property
+    def v(self) -> np.ndarray:
+        return self.q[:, 2]
+
     def _advance(self, nsteps: int) -> None:
         dt = self.disc.dt
-        y = (self.p, self.u, self.v)
-        w = (self.idx, self.wx, self.wy, self.flip, self.cp, self.cu, self.cv)
-        acc, sa, sb = self.acc, self.sa, self.sb
+        w = (self.idx, self.wx, self.wy, self.flip, self.c)
+        q, acc, sa, sb = self.q, self.acc, self.sa, self.sb
         for _ in range(nsteps):
-            ops.rk4_stage(*y, *w, *y, *acc, *sa, dt / 6, dt / 2, True)
-            ops.rk4_stage(*sa, *w, *y, *acc, *sb, dt / 3, dt / 2, False)
-            ops.rk4_stage(*sb, *w, *y, *acc, *sa, dt / 3, dt, False)
-            ops.rk4_stage(*sa, *w, *y, *acc, *sb, dt / 6, 0.0, False)
+            ops.rk4_stage(q, *w, q, acc, sa, dt / 6, dt / 2, True)
+            ops.rk4_stage(sa, *w, q, acc, sb, dt / 3, dt / 2, False)
+            ops.rk4_stage(sb, *w, q, acc, sa, dt / 3, dt, False)
+            ops.rk4_stage(sa, *w, q, acc, sb, dt / 6, 0.0, False)
             if self.hv:
-                ops.hyperviscosity(*acc, self.idx, self.wh, self.flip, self.hv_coef, self.mp,
-                                   self.mu, self.mv, *y)
+                ops.hyperviscosity(acc, self.idx, self.wh, self.flip, self.hv_coef, self.m, q)
             else:
-                for a, b in zip(y, acc):
-                    a[:] = b
+                q[:] = acc
             self.step += 1
 
     def _max_pressure(self) -> float:
@@ -238,15 +243,15 @@ def operator_matrices(m: RBFFD) -> tuple[np.ndarray, np.ndarray]:
     f = m.flip.ravel()
     su, sv = 1.0 - 2.0 * (f & 1), 1.0 - 2.0 * ((f >> 1) & 1)
     rep = lambda a: np.repeat(a, n)  # noqa: E731
-    np.add.at(L, (rows, N + cols), -rep(m.cp) * m.wx.ravel() * su)
-    np.add.at(L, (rows, 2 * N + cols), -rep(m.cp) * m.wy.ravel() * sv)
-    np.add.at(L, (N + rows, cols), -rep(m.cu) * m.wx.ravel())
-    np.add.at(L, (2 * N + rows, cols), -rep(m.cv) * m.wy.ravel())
+    np.add.at(L, (rows, N + cols), rep(m.c[:, 0]) * m.wx.ravel() * su)
+    np.add.at(L, (rows, 2 * N + cols), rep(m.c[:, 0]) * m.wy.ravel() * sv)
+    np.add.at(L, (N + rows, cols), rep(m.c[:, 1]) * m.wx.ravel())
+    np.add.at(L, (2 * N + rows, cols), rep(m.c[:, 2]) * m.wy.ravel())
     if m.hv:
         w = m.hv_coef * m.wh.ravel()
-        np.add.at(H, (rows, cols), rep(m.mp) * w)
-        np.add.at(H, (N + rows, N + cols), rep(m.mu) * w * su)
-        np.add.at(H, (2 * N + rows, 2 * N + cols), rep(m.mv) * w * sv)
+        np.add.at(H, (rows, cols), rep(m.m[:, 0]) * w)
+        np.add.at(H, (N + rows, N + cols), rep(m.m[:, 1]) * w * su)
+        np.add.at(H, (2 * N + rows, 2 * N + cols), rep(m.m[:, 2]) * w * sv)
     return L, H
 
 
