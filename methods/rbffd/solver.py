@@ -126,6 +126,15 @@ class RBFFD(Method):
                      "phs": int(m), "degree": int(self.opts.degree)}
 
     @classmethod
+    def bytes_per_point(cls, disc: Discretisation) -> float:
+        """Per node and stencil entry: three float64 weight arrays, the int32 index and the
+        int8 flags kept, and the set-up's int64 stencil and its temporaries (the peak); plus
+        fields, RK4 buffers and scales. Errs high (the peak measured at 160801 nodes, 37 an
+        entry, is in results/README.md once the bench measures it)."""
+        n = cls.Options.from_mapping(dict(disc.options)).resolved()[0]
+        return 90.0 * n + 400.0
+
+    @classmethod
     def cfl_limit(cls, disc: Discretisation) -> float:
         """The measured limit of the default stencils (:data:`MEASURED_LIMIT`); otherwise
         RK4's reach on the imaginary axis over the lattice symbol, ``2 sqrt(2) / max |K| dx``
