@@ -18,6 +18,7 @@ from problems.base import Problem
 from ..base import Discretisation, Fields, Method, Samples
 from ..layouts import perturb, regular_lattice
 from ..options import MethodOptions, option
+from ..sph.solver import ParticleBoundary
 from . import ops
 from .weights import n_monomials, stencil_weights
 
@@ -76,17 +77,16 @@ class RBFFD(Method):
         if geo.obstacles or geo.regions:
             raise ValueError(f"method {cls.name!r} does not support obstacles or material "
                              f"regions yet (problem {problem.name!r})")
-        if b.driven_x_max is not None or b.copy_rows is not None:
-            raise ValueError(f"method {cls.name!r} does not support driven or copied rows yet "
-                             f"(problem {problem.name!r})")
 
     def _setup(self) -> None:
         pb, d = self.problem, self.disc
         med, dom = pb.medium, pb.domain
         n, m, k, gamma = self.opts.resolved()
         x, y = regular_lattice(dom, d.dx)
+        # driven and copied nodes as the particle methods classify them (they stay regular)
+        self.bnd = ParticleBoundary(pb, x, y, d.dx)
         if d.layout == "perturbed":
-            x, y = perturb(x, y, np.ones(x.size, bool), d.delta, d.dx, d.seed)
+            x, y = perturb(x, y, self.bnd.movable, d.delta, d.dx, d.seed)
         tol = 1e-9 * d.dx
         # nodes of the edge rows stay on their edge (moved along it only), so that their
         # mirror images coincide with them
@@ -96,6 +96,13 @@ class RBFFD(Method):
         x, y = np.where(on_x, xs, x), np.where(on_y, ys, y)
         self.x, self.y = x, y
         N = x.size
+        # driven nodes are held (rate 0; the boundary sets them after each stage); the side
+        # rows a problem copies stay on the lattice, as for the particle methods, but are
+        # computed: the mirror edges keep a wave along x planar exactly, and copying values
+        # onto a perturbed layout's neighbours would couple the operator to the copy map
+        # (a 10 % layout diverged that way within 80 steps)
+        self._driven = self.bnd.driven
+        held = self.bnd.driven_mask
         gx, gy, src, sgu, sgv = _mirror_ghosts(x, y, dom, (math.sqrt(n / math.pi) + 3) * d.dx,
                                                 d.dx)
         X, Y = np.concatenate([x, gx]), np.concatenate([y, gy])
@@ -111,26 +118,27 @@ class RBFFD(Method):
         K, ir = med.rho0 * med.c0**2, 1.0 / med.rho0
         # the rates' scales; the normal velocity of a wall node stays 0
         self.c = np.column_stack([np.full(N, -K), np.where(on_x, 0.0, -ir),
-                                  np.where(on_y, 0.0, -ir)])
+                                  np.where(on_y, 0.0, -ir)]) * ~held[:, None]
         self.hv = self.opts.hyperviscosity == "on"
         if self.hv:
             hv_deg = max(q for q in range(0, 2 * k + 1, 2) if n_monomials(q) <= n)
             self.wh, = stencil_weights(X, Y, st, d.dx, hv_deg, 2 * k + 3, ("lap",), k)
-            self.m = np.column_stack([np.ones(N), (~on_x) * 1.0, (~on_y) * 1.0])
+            self.m = np.column_stack([np.ones(N), (~on_x) * 1.0, (~on_y) * 1.0]) * ~held[:, None]
             # (-1)^(k+1) gamma c0 dx^(2k-1) Lap^k is dissipative; applied once per step
             self.hv_coef = (-1.0) ** (k + 1) * gamma * med.c0 * d.dx ** (2 * k - 1) * d.dt
         e = pb.exact(x, y, 0.0)
         self.q = np.ascontiguousarray(np.column_stack([e.p, e.u, e.v]))
         self.acc, self.sa, self.sb = (np.zeros((N, 3)) for _ in range(3))
         self.info = {"n_points": int(N), "n_ghosts": int(gx.size), "stencil": int(n),
-                     "phs": int(m), "degree": int(self.opts.degree)}
+                     "phs": int(m), "degree": int(self.opts.degree),
+                     "n_driven": int(self._driven.size)}
 
     @classmethod
     def bytes_per_point(cls, disc: Discretisation) -> float:
         """Per node and stencil entry: three float64 weight arrays, the int32 index and the
         int8 flags kept, and the set-up's int64 stencil and its temporaries (the peak); plus
-        fields, RK4 buffers and scales. Errs high (the peak measured at 160801 nodes, 37 an
-        entry, is in results/README.md once the bench measures it)."""
+        fields, RK4 buffers and scales. Errs high (``harness bench``'s memory probe measures
+        the peak)."""
         n = cls.Options.from_mapping(dict(disc.options)).resolved()[0]
         return 90.0 * n + 400.0
 
@@ -174,16 +182,29 @@ class RBFFD(Method):
         dt = self.disc.dt
         w = (self.idx, self.wx, self.wy, self.flip, self.c)
         q, acc, sa, sb = self.q, self.acc, self.sa, self.sb
+        bc = self._impose if self._driven.size else lambda a, t: None
         for _ in range(nsteps):
+            t = self.step * dt
             ops.rk4_stage(q, *w, q, acc, sa, dt / 6, dt / 2, True)
+            bc(sa, t + dt / 2)  # each stage's state at its own time
             ops.rk4_stage(sa, *w, q, acc, sb, dt / 3, dt / 2, False)
+            bc(sb, t + dt / 2)
             ops.rk4_stage(sb, *w, q, acc, sa, dt / 3, dt, False)
+            bc(sa, t + dt)
             ops.rk4_stage(sa, *w, q, acc, sb, dt / 6, 0.0, False)
+            bc(acc, t + dt)  # before the hyperviscosity, which must see one time level
             if self.hv:
                 ops.hyperviscosity(acc, self.idx, self.wh, self.flip, self.hv_coef, self.m, q)
             else:
                 q[:] = acc
+            bc(q, t + dt)
             self.step += 1
+
+    def _impose(self, a: np.ndarray, t: float) -> None:
+        """The driven nodes of a state at time t, from the exact solution [E20]."""
+        dr = self._driven
+        e = self.problem.exact(self.x[dr], self.y[dr], t)
+        a[dr, 0], a[dr, 1], a[dr, 2] = e.p, e.u, e.v
 
     def _max_pressure(self) -> float:
         return float(np.max(np.abs(self.p)))

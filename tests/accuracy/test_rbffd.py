@@ -209,3 +209,20 @@ def test_obstacles_refused_with_the_reason():
     pb = WallPulse(theta=30.0)
     with pytest.raises(ValueError, match="obstacles"):
         RBFFD(pb, resolve_discretisation(pb, dx=0.24, cfl=0.5))
+
+
+def test_plane_wave_from_its_driven_nodes_converges_at_order_4(order):
+    """The published plane wave [E20] driven from x <= 0 (the driven nodes set from the exact
+    solution at every RK4 stage's time, also before the hyperviscosity), its side rows computed
+    between mirror edges: eps_pre at 45 ms over dx 0.1 and 0.05 falls at order >= 3.5, and the
+    10 % layout's error at dx 0.05 is within 10 % of the regular one's."""
+    from problems.plane_wave import PlaneWave
+    pw = PlaneWave()
+
+    def eps(dx, **kw):
+        m = RBFFD(pw, resolve_discretisation(pw, dx=dx, cfl=0.9, **kw))
+        return error_norms(pw, m.advance_to(0.045))["eps_pre"]
+    dxs = [0.1, 0.05]
+    e = [eps(dx) for dx in dxs]
+    assert order(dxs, e) >= 3.5, e
+    assert eps(0.05, layout="perturbed", delta=0.1, seed=0) <= 1.1 * e[1]
