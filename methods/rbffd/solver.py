@@ -26,6 +26,8 @@ from .weights import n_monomials, stencil_weights
 #: 25 x 25 patches (regular and 25 % perturbed, seed 0; docs/rbffd.md), rounded down, for the
 #: default stencil, spline and hyperviscosity of each degree
 MEASURED_LIMIT = {2: 1.39, 4: 1.12, 6: 0.94}
+#: width (in dx) and peak rate (in c0/dx) of the relaxation band beside a driven strip
+RELAX, RELAX_RATE = 4.0, 0.5
 #: degree -> (stencil nodes, spline power, hyperviscosity k, gamma); the hyperviscosity
 #: stencil carries polynomials of degree min(2k, what the stencil holds) with the spline
 #: r^(2k+3): then its symbol on the lattice is sign-definite (docs/rbffd.md)
@@ -103,6 +105,18 @@ class RBFFD(Method):
         # (a 10 % layout diverged that way within 80 steps)
         self._driven = self.bnd.driven
         held = self.bnd.driven_mask
+        # a relaxation band of RELAX dx beside the driven strip pulls the fields towards the
+        # exact solution once a step: the strip imposes all three fields, and on strongly
+        # perturbed layouts the nodes beside it carry growing modes of the operator itself
+        # (docs/rbffd.md, Driven nodes)
+        self._relax = np.zeros(0, np.int64)
+        xd = pb.boundary.driven_x_max
+        if xd is not None:
+            dist = x - xd
+            band = (dist > 0) & (dist < RELAX * d.dx)
+            self._relax = np.flatnonzero(band)
+            sigma = RELAX_RATE * med.c0 / d.dx * (1 - dist[band] / (RELAX * d.dx)) ** 2
+            self._relax_w = (1.0 - np.exp(-sigma * d.dt))[:, None]
         gx, gy, src, sgu, sgv = _mirror_ghosts(x, y, dom, (math.sqrt(n / math.pi) + 3) * d.dx,
                                                 d.dx)
         X, Y = np.concatenate([x, gx]), np.concatenate([y, gy])
@@ -198,6 +212,8 @@ class RBFFD(Method):
             else:
                 q[:] = acc
             bc(q, t + dt)
+            if self._relax.size:
+                self._relax_band(t + dt)
             self.step += 1
 
     def _impose(self, a: np.ndarray, t: float) -> None:
@@ -205,6 +221,12 @@ class RBFFD(Method):
         dr = self._driven
         e = self.problem.exact(self.x[dr], self.y[dr], t)
         a[dr, 0], a[dr, 1], a[dr, 2] = e.p, e.u, e.v
+
+    def _relax_band(self, t: float) -> None:
+        """``q += (1 - exp(-sigma dt)) (q_exact - q)`` in the band beside the driven strip."""
+        r = self._relax
+        e = self.problem.exact(self.x[r], self.y[r], t)
+        self.q[r] += self._relax_w * (np.column_stack([e.p, e.u, e.v]) - self.q[r])
 
     def _max_pressure(self) -> float:
         return float(np.max(np.abs(self.p)))
@@ -286,9 +308,18 @@ def operator_matrices(m: RBFFD) -> tuple[np.ndarray, np.ndarray]:
 
 
 def step_matrix(m: RBFFD) -> np.ndarray:
-    """One step as a matrix: ``H`` after classical RK4 of ``dt L``."""
+    """One step as a matrix: ``H`` after classical RK4 of ``dt L``, then the relaxation band's
+    ``(1 - w)`` (its pull towards the exact solution is the affine part), over the nodes that
+    are not driven (the driven ones are data)."""
     L, H = operator_matrices(m)
     A = m.disc.dt * L
     A2 = A @ A
     R = np.eye(A.shape[0]) + A + A2 / 2 + A2 @ A / 6 + A2 @ A2 / 24
-    return H @ R
+    G = H @ R
+    N = m.x.size
+    if m._relax.size:
+        for f in range(3):
+            G[f * N + m._relax] *= 1.0 - m._relax_w
+    act = np.flatnonzero(~m.bnd.driven_mask)
+    ix = np.concatenate([act, N + act, 2 * N + act])
+    return G[np.ix_(ix, ix)]

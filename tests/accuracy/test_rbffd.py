@@ -213,9 +213,10 @@ def test_obstacles_refused_with_the_reason():
 
 def test_plane_wave_from_its_driven_nodes_converges_at_order_4(order):
     """The published plane wave [E20] driven from x <= 0 (the driven nodes set from the exact
-    solution at every RK4 stage's time, also before the hyperviscosity), its side rows computed
-    between mirror edges: eps_pre at 45 ms over dx 0.1 and 0.05 falls at order >= 3.5, and the
-    10 % layout's error at dx 0.05 is within 10 % of the regular one's."""
+    solution at every RK4 stage's time, also before the hyperviscosity; a relaxation band
+    beside them), its side rows computed between mirror edges: eps_pre at 45 ms over dx 0.1
+    and 0.05 falls at order >= 3.5, and the 10 % and 25 % layouts' errors at dx 0.05 are
+    within 10 % of the regular one's."""
     from problems.plane_wave import PlaneWave
     pw = PlaneWave()
 
@@ -225,4 +226,18 @@ def test_plane_wave_from_its_driven_nodes_converges_at_order_4(order):
     dxs = [0.1, 0.05]
     e = [eps(dx) for dx in dxs]
     assert order(dxs, e) >= 3.5, e
-    assert eps(0.05, layout="perturbed", delta=0.1, seed=0) <= 1.1 * e[1]
+    for delta in (0.1, 0.25):
+        assert eps(0.05, layout="perturbed", delta=delta, seed=0) <= 1.1 * e[1]
+
+
+def test_driven_strip_with_its_relaxation_band_is_stable():
+    """Beside the driven strip, on the 25 % layout (seed 0, dx 0.05), the operator has modes
+    that grow by 3.5e-2 a step at C 0.9; with the relaxation band the step's largest
+    amplification over the nodes that are not driven is 1 within 1e-8."""
+    from problems.plane_wave import PlaneWave
+    pw = PlaneWave(x_max=0.5)
+    m = RBFFD(pw, resolve_discretisation(pw, dx=0.05, cfl=0.9, layout="perturbed", delta=0.25,
+                                         seed=0))
+    assert np.max(np.abs(np.linalg.eigvals(step_matrix(m)))) - 1 < 1e-8
+    m._relax = m._relax[:0]  # the same cloud without the band
+    assert np.max(np.abs(np.linalg.eigvals(step_matrix(m)))) - 1 > 1e-3
