@@ -199,8 +199,8 @@ def gaussian_exact(n: int = 1_000_000) -> Workload:
     return Workload("gaussian_exact", lambda: g.exact(x, y, 0.02), float(n), "points")
 
 
-#: bytes an rbffd stage streams per stencil entry (int32 index, float64 d/dx and d/dy
-#: weights, int8 mirror flags) and per node (p, u, v gathered once, the rate scales, y0, the
+#: bytes an rbffd stage streams per stencil entry (uint32 index, float64 d/dx and d/dy
+#: weights, int8 mirror-map index) and per node (p, u, v gathered once, the rate scales, y0, the
 #: accumulator read and written, the next stage written)
 RBFFD_BYTES_PER_ENTRY = 4 + 8 + 8 + 1
 RBFFD_BYTES_PER_NODE = 3 * 8 + 3 * 8 + 3 * 8 + 6 * 8 + 3 * 8
@@ -217,16 +217,17 @@ def rbffd_stage(n_points: float = 2.5e5, n: int = 37) -> Workload:
     X, Y = (a.ravel() for a in np.meshgrid(g, g, indexing="ij"))
     _, st = cKDTree(np.column_stack([X, Y])).query(np.column_stack([X, Y]), k=n)
     rng = np.random.default_rng(7)
-    idx = st.astype(np.int32)
+    idx = st.astype(np.uint32)
     wx, wy = rng.standard_normal(idx.shape), rng.standard_normal(idx.shape)
-    flip = np.zeros(idx.shape, np.int8)
+    mirror = np.zeros(idx.shape, np.int8)
+    R = np.eye(2).reshape(1, 4)
     N = X.size
     q = rng.standard_normal((N, 3)) * 1e-3
     c = np.ones((N, 3))
     q0, acc, out = (np.zeros((N, 3)) for _ in range(3))
 
     def run():
-        rbffd_ops.rk4_stage(q, idx, wx, wy, flip, c, q0, acc, out, 0.1, 0.1, False)
+        rbffd_ops.rk4_stage(q, idx, wx, wy, mirror, R, c, q0, acc, out, 0.1, 0.1, False)
     run()
     return Workload("rbffd_stage", run, float(N), "node-stages")
 

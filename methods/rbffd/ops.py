@@ -1,11 +1,13 @@
 """Numba kernels of ``rbffd``: the fused right-hand side of linear acoustics [E68] inside an
 RK4 stage [E71], and the hyperviscosity step [E70].
 
-A stencil is a row of ``idx`` (N, n), the source node of each entry, with the weights of
-``d/dx`` and ``d/dy`` in ``wx``, ``wy``. Mirror ghosts are not stored: an entry that stands
-for a ghost points at its source node, and ``flip`` (int8) says whether the mirror reverses
-that node's u (bit 0) and v (bit 1). Per node, ``c`` scales the three rates (0 where a field
-is held: the normal velocity of a wall node, the fields of driven and copied nodes).
+A stencil is a row of ``idx`` (N, n, uint32: numba adds no negative-index wrap to an
+unsigned gather), the source node of each entry, with the weights of ``d/dx`` and ``d/dy`` in
+``wx``, ``wy``. Mirror ghosts are not stored: an entry that stands for a ghost points at its
+source node, and ``mirror`` (int8) indexes the table ``R`` (M, 4) of the 2 x 2 maps (row-major)
+that give the ghost's velocity from its source's, ``I - 2 n n^T`` for a wall of normal n (0:
+the identity, a real node). Per node, ``c`` scales the three rates (0 where a field is held:
+the normal velocity of a node on a wall along an axis, the fields of driven nodes).
 """
 from __future__ import annotations
 
@@ -13,12 +15,16 @@ from numba import njit, prange
 
 
 @njit(cache=True, inline="always")
-def _signs(f):
-    return 1.0 - 2.0 * (f & 1), 1.0 - 2.0 * ((f >> 1) & 1)
+def _velocity(q, j, f, R):
+    """Velocity of stencil entry (j, f): node j's, or its mirror image's."""
+    u, v = q[j, 1], q[j, 2]
+    if f == 0:
+        return u, v
+    return R[f, 0] * u + R[f, 1] * v, R[f, 2] * u + R[f, 3] * v
 
 
 @njit(cache=True, parallel=True, fastmath=False)
-def rk4_stage(q, idx, wx, wy, flip, c, q0, acc, out, a, b, first):
+def rk4_stage(q, idx, wx, wy, mirror, R, c, q0, acc, out, a, b, first):
     """One RK4 stage at every node i from the stage state ``q`` (N, 3: p', u, v, one row a
     node so that a neighbour's three values are one gather): ``k = f(q)`` [E68], then
     ``acc += a k`` (``acc = q0 + a k`` on the first stage) and ``out = q0 + b k`` (the next
@@ -30,11 +36,11 @@ def rk4_stage(q, idx, wx, wy, flip, c, q0, acc, out, a, b, first):
         gy = 0.0
         for s in range(n):  # one pass over the stencil for the gradient and the divergence
             j = idx[i, s]
-            su, sv = _signs(flip[i, s])
-            pj, uj, vj = q[j, 0], q[j, 1], q[j, 2]
+            pj = q[j, 0]
+            uj, vj = _velocity(q, j, mirror[i, s], R)
             gx += wx[i, s] * pj
             gy += wy[i, s] * pj
-            gp += wx[i, s] * (su * uj) + wy[i, s] * (sv * vj)
+            gp += wx[i, s] * uj + wy[i, s] * vj
         k0, k1, k2 = c[i, 0] * gp, c[i, 1] * gx, c[i, 2] * gy
         if first:
             acc[i, 0] = q0[i, 0] + a * k0
@@ -50,7 +56,7 @@ def rk4_stage(q, idx, wx, wy, flip, c, q0, acc, out, a, b, first):
 
 
 @njit(cache=True, parallel=True, fastmath=False)
-def hyperviscosity(q, idx, wh, flip, coef, m, out):
+def hyperviscosity(q, idx, wh, mirror, R, coef, m, out):
     """``out = q + coef m Lap^k q`` for each field [E70]; ``m`` (N, 3, 0 or 1) holds the
     fields a boundary sets."""
     n_nodes, n = idx.shape
@@ -60,11 +66,11 @@ def hyperviscosity(q, idx, wh, flip, coef, m, out):
         hv = 0.0
         for s in range(n):
             j = idx[i, s]
-            su, sv = _signs(flip[i, s])
+            uj, vj = _velocity(q, j, mirror[i, s], R)
             w = wh[i, s]
             hp += w * q[j, 0]
-            hu += w * (su * q[j, 1])
-            hv += w * (sv * q[j, 2])
+            hu += w * uj
+            hv += w * vj
         out[i, 0] = q[i, 0] + coef * m[i, 0] * hp
         out[i, 1] = q[i, 1] + coef * m[i, 1] * hu
         out[i, 2] = q[i, 2] + coef * m[i, 2] * hv

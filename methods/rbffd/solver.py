@@ -14,11 +14,13 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from problems.base import Problem
+from problems.geometry import HalfPlane
 
 from ..base import Discretisation, Fields, Method, Samples
 from ..layouts import perturb, regular_lattice
 from ..options import MethodOptions, option
 from ..sph.solver import ParticleBoundary
+from ..sph.wall_layouts import cut_lattice, fitted, perturb_in_fluid
 from . import ops
 from .weights import n_monomials, stencil_weights
 
@@ -32,6 +34,10 @@ RELAX, RELAX_RATE = 4.0, 0.5
 #: stencil carries polynomials of degree min(2k, what the stencil holds) with the spline
 #: r^(2k+3): then its symbol on the lattice is sign-definite (docs/rbffd.md)
 DEFAULTS = {2: (21, 3, 2, 4e-3), 4: (37, 5, 3, 5e-4), 6: (61, 7, 3, 1e-5)}
+#: a hyperviscosity stencil is ill-posed when its weights' 1-norm exceeds this many times the
+#: median stencil's: well-posed ones stay within 3x on 25 % layouts and beside oblique walls,
+#: the near-singular ones at off-lattice edges are 1e3 to 1e13 times it
+HV_ILL = 10.0
 
 
 @dataclass(frozen=True)
@@ -66,7 +72,8 @@ class RBFFD(Method):
     """RBF-FD (PHS + polynomials) for ``dp/dt = -rho0 c0^2 div u``, ``du/dt = -grad p/rho0``."""
 
     name = "rbffd"
-    layouts = ("regular", "perturbed")
+    #: fitted: layers parallel to the walls of the problem's obstacles [E37]
+    layouts = ("regular", "perturbed", "fitted")
     Options = RBFFDOptions
     family = "particle"
     style = {"color": "C4", "marker": "D"}
@@ -75,27 +82,64 @@ class RBFFD(Method):
     @classmethod
     def check(cls, problem: Problem, disc: Discretisation) -> None:
         super().check(problem, disc)
-        geo, b = problem.geometry, problem.boundary
-        if geo.obstacles or geo.regions:
-            raise ValueError(f"method {cls.name!r} does not support obstacles or material "
-                             f"regions yet (problem {problem.name!r})")
+        geo = problem.geometry
+        curved = [type(o.shape).__name__ for o in geo.obstacles
+                  if not isinstance(o.shape, HalfPlane)]
+        if curved or geo.regions:
+            raise ValueError(
+                f"method {cls.name!r} supports straight rigid walls only (mirror ghosts, exact "
+                f"for a plane); problem {problem.name!r} has "
+                + ("curved walls (" + ", ".join(curved) + "): their mirror images are not "
+                   "exact at fourth order" if curved else "material regions")
+                + "; use fdtd, fdtd4, sph or csph")
+        if disc.layout == "fitted" and not geo.obstacles:
+            raise ValueError(f"the fitted layout follows walls; problem {problem.name!r} has "
+                             "none (use regular or perturbed)")
 
     def _setup(self) -> None:
         pb, d = self.problem, self.disc
         med, dom = pb.medium, pb.domain
         n, m, k, gamma = self.opts.resolved()
-        x, y = regular_lattice(dom, d.dx)
+        geo = pb.geometry
+        tol = 1e-9 * d.dx
+        on = None  # lattice points kept on a wall (their own mirror images)
+        if not geo.obstacles:
+            x, y = regular_lattice(dom, d.dx)
+        elif d.layout == "fitted":
+            x, y = (c := fitted(dom, geo, d.dx)[0]).x, c.y
+        else:
+            x, y, on = cut_lattice(dom, geo, d.dx, keep_boundary=True)
+        mirrors = self.mirrors = _mirrors(dom, geo, d.dx)
+        inside = np.all([(x - p[0]) * nrm[0] + (y - p[1]) * nrm[1] >= -tol
+                         for p, nrm in mirrors[:4]], axis=0)  # a fitted layer's ends
+        x, y = x[inside], y[inside]
+        if on is not None:
+            on = on[inside]
         # driven and copied nodes as the particle methods classify them (they stay regular)
         self.bnd = ParticleBoundary(pb, x, y, d.dx)
         if d.layout == "perturbed":
-            x, y = perturb(x, y, self.bnd.movable, d.delta, d.dx, d.seed)
-        tol = 1e-9 * d.dx
-        # nodes of the edge rows stay on their edge (moved along it only), so that their
-        # mirror images coincide with them
-        xs, ys = regular_lattice(dom, d.dx)
-        on_x = (np.abs(xs - dom.xmin) < tol) | (np.abs(xs - dom.xmax) < tol)
-        on_y = (np.abs(ys - dom.ymin) < tol) | (np.abs(ys - dom.ymax) < tol)
-        x, y = np.where(on_x, xs, x), np.where(on_y, ys, y)
+            # the same perturbation as the particle methods' [E23]; nodes on a mirror line stay
+            # on it (moved along it only), so that their images coincide with them
+            x0, y0 = x, y
+            x, y = (perturb_in_fluid(x, y, self.bnd.movable, d.delta, d.dx, d.seed, geo, on)
+                    if geo.obstacles else perturb(x, y, self.bnd.movable, d.delta, d.dx, d.seed))
+            for p, nrm in mirrors:
+                s0 = (x0 - p[0]) * nrm[0] + (y0 - p[1]) * nrm[1]
+                s1 = (x - p[0]) * nrm[0] + (y - p[1]) * nrm[1]
+                line = np.abs(s0) < tol
+                if abs(nrm[0]) == 1.0:
+                    x = np.where(line, x0, x)
+                elif abs(nrm[1]) == 1.0:
+                    y = np.where(line, y0, y)
+                else:
+                    x, y = np.where(line, x - s1 * nrm[0], x), np.where(line, y - s1 * nrm[1], y)
+        # nodes on a mirror line along an axis hold their normal velocity at 0 (an oblique
+        # line's nodes see a mirror-symmetric stencil, whose normal rate vanishes)
+        on_x, on_y = np.zeros(x.size, bool), np.zeros(x.size, bool)
+        for p, nrm in mirrors:
+            line = np.abs((x - p[0]) * nrm[0] + (y - p[1]) * nrm[1]) < tol
+            on_x |= line & (abs(nrm[0]) == 1.0)
+            on_y |= line & (abs(nrm[1]) == 1.0)
         self.x, self.y = x, y
         N = x.size
         # driven nodes are held (rate 0; the boundary sets them after each stage); the side
@@ -117,17 +161,16 @@ class RBFFD(Method):
             self._relax = np.flatnonzero(band)
             sigma = RELAX_RATE * med.c0 / d.dx * (1 - dist[band] / (RELAX * d.dx)) ** 2
             self._relax_w = (1.0 - np.exp(-sigma * d.dt))[:, None]
-        gx, gy, src, sgu, sgv = _mirror_ghosts(x, y, dom, (math.sqrt(n / math.pi) + 3) * d.dx,
-                                                d.dx)
+        gx, gy, src, mk, self.R = _mirror_ghosts(x, y, mirrors,
+                                                 (math.sqrt(n / math.pi) + 3) * d.dx, d.dx)
         X, Y = np.concatenate([x, gx]), np.concatenate([y, gy])
         _, st = cKDTree(np.column_stack([X, Y])).query(np.column_stack([x, y]), k=n)
         st = st.astype(np.int64)
         wx, wy = stencil_weights(X, Y, st, d.dx, self.opts.degree, m, ("x", "y"))
         ghost = st >= N
         g = np.where(ghost, st - N, 0)
-        self.idx = np.where(ghost, src[g], st).astype(np.int32)
-        # bit 0: the mirror reverses u; bit 1: it reverses v
-        self.flip = np.where(ghost, (sgu[g] < 0) * 1 + (sgv[g] < 0) * 2, 0).astype(np.int8)
+        self.idx = np.where(ghost, src[g], st).astype(np.uint32)
+        self.mirror = np.where(ghost, mk[g], 0).astype(np.int8)
         self.wx, self.wy = wx, wy
         K, ir = med.rho0 * med.c0**2, 1.0 / med.rho0
         # the rates' scales; the normal velocity of a wall node stays 0
@@ -135,8 +178,7 @@ class RBFFD(Method):
                                   np.where(on_y, 0.0, -ir)]) * ~held[:, None]
         self.hv = self.opts.hyperviscosity == "on"
         if self.hv:
-            hv_deg = max(q for q in range(0, 2 * k + 1, 2) if n_monomials(q) <= n)
-            self.wh, = stencil_weights(X, Y, st, d.dx, hv_deg, 2 * k + 3, ("lap",), k)
+            self.wh = _hyperviscosity_weights(X, Y, st, d.dx, k)
             self.m = np.column_stack([np.ones(N), (~on_x) * 1.0, (~on_y) * 1.0]) * ~held[:, None]
             # (-1)^(k+1) gamma c0 dx^(2k-1) Lap^k is dissipative; applied once per step
             self.hv_coef = (-1.0) ** (k + 1) * gamma * med.c0 * d.dx ** (2 * k - 1) * d.dt
@@ -194,7 +236,7 @@ class RBFFD(Method):
 
     def _advance(self, nsteps: int) -> None:
         dt = self.disc.dt
-        w = (self.idx, self.wx, self.wy, self.flip, self.c)
+        w = (self.idx, self.wx, self.wy, self.mirror, self.R, self.c)
         q, acc, sa, sb = self.q, self.acc, self.sa, self.sb
         bc = self._impose if self._driven.size else lambda a, t: None
         for _ in range(nsteps):
@@ -208,7 +250,8 @@ class RBFFD(Method):
             ops.rk4_stage(sa, *w, q, acc, sb, dt / 6, 0.0, False)
             bc(acc, t + dt)  # before the hyperviscosity, which must see one time level
             if self.hv:
-                ops.hyperviscosity(acc, self.idx, self.wh, self.flip, self.hv_coef, self.m, q)
+                ops.hyperviscosity(acc, self.idx, self.wh, self.mirror, self.R, self.hv_coef,
+                                  self.m, q)
             else:
                 q[:] = acc
             bc(q, t + dt)
@@ -240,6 +283,29 @@ class RBFFD(Method):
                       rho=Samples(x, y, t, self.p / c2))
 
 
+def _hyperviscosity_weights(X, Y, st, dx, k: int) -> np.ndarray:
+    """``Lap^k`` weights with polynomials of degree min(2k, what the stencil holds) and the
+    spline r^(2k+3) (sign-definite on the lattice, docs/rbffd.md). A stencil that cannot carry
+    that degree takes the next lower even degree: one whose system is singular or nearly so
+    (where the lattice meets its mirror images off-lattice, the nodes of an edge stencil lie
+    close to 2k lines), told by its weights' 1-norm above :data:`HV_ILL` times the median
+    stencil's."""
+    n = st.shape[1]
+    deg = max(q for q in range(0, 2 * k + 1, 2) if n_monomials(q) <= n)
+    w, = stencil_weights(X, Y, st, dx, deg, 2 * k + 3, ("lap",), k, singular="nan")
+    norm = np.abs(w).sum(axis=1)
+    ref = np.nanmedian(norm)
+    bad = np.flatnonzero(~(norm <= HV_ILL * ref))
+    while bad.size and deg > 0:
+        deg -= 2
+        w[bad], = stencil_weights(X, Y, st[bad], dx, deg, 2 * k + 3, ("lap",), k, singular="nan")
+        bad = bad[~(np.abs(w[bad]).sum(axis=1) <= HV_ILL * ref)]
+    if bad.size:
+        raise ValueError(f"{bad.size} hyperviscosity stencils stay ill-posed at degree 0 "
+                         f"(first: node {bad[0]})")
+    return w
+
+
 @functools.lru_cache(maxsize=16)
 def _lattice_stencil(degree: int, n: int, m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The unit lattice's stencil of the origin: d/dx and d/dy weights and offsets (n, 2)."""
@@ -251,37 +317,72 @@ def _lattice_stencil(degree: int, n: int, m: int) -> tuple[np.ndarray, np.ndarra
     return wx[0], wy[0], np.column_stack([X[st[0]], Y[st[0]]])
 
 
-def _mirror_ghosts(x, y, dom, reach, dx):
-    """Mirror images of the nodes within ``reach`` of each edge (and of each corner, mirrored
-    twice), without those that fall on a node (nodes on an edge) or on one another: positions,
-    source node, and the sign of u and of v in each image."""
-    lines = [("x", dom.xmin), ("x", dom.xmax), ("y", dom.ymin), ("y", dom.ymax)]
-    out = []
-    for axis, c in lines:
-        near = np.flatnonzero(np.abs((x if axis == "x" else y) - c) < reach)
-        gx = 2 * c - x[near] if axis == "x" else x[near]
-        gy = y[near] if axis == "x" else 2 * c - y[near]
-        out.append((gx, gy, near, -1.0 if axis == "x" else 1.0, 1.0 if axis == "x" else -1.0))
-    for cx in (dom.xmin, dom.xmax):
-        for cy in (dom.ymin, dom.ymax):
-            near = np.flatnonzero((np.abs(x - cx) < reach) & (np.abs(y - cy) < reach))
-            out.append((2 * cx - x[near], 2 * cy - y[near], near, -1.0, -1.0))
-    gx = np.concatenate([o[0] for o in out])
-    gy = np.concatenate([o[1] for o in out])
-    src = np.concatenate([o[2] for o in out])
-    su = np.concatenate([np.full(o[2].size, o[3]) for o in out])
-    sv = np.concatenate([np.full(o[2].size, o[4]) for o in out])
-    # drop images that coincide with a node or with an earlier image
-    key = np.round(np.column_stack([gx, gy]) / (1e-6 * dx)).astype(np.int64)
-    nodes = {tuple(r) for r in np.round(np.column_stack([x, y]) / (1e-6 * dx)).astype(np.int64)
-             [(np.abs(x - dom.xmin) < reach) | (np.abs(x - dom.xmax) < reach)
-              | (np.abs(y - dom.ymin) < reach) | (np.abs(y - dom.ymax) < reach)]}
-    keep, seen = np.zeros(gx.size, bool), set()
-    for i, r in enumerate(map(tuple, key)):
-        if r not in nodes and r not in seen:
-            keep[i] = True
-            seen.add(r)
-    return gx[keep], gy[keep], src[keep], su[keep], sv[keep]
+def _mirrors(dom, geometry, dx: float) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The mirror lines as (point, unit normal into the fluid): the four truncated edges, then
+    each half-plane obstacle's wall. A truncated edge is put through the outermost lattice
+    row, not the domain's edge: a gap of nearly dx between the two would leave a hole of
+    nearly 2 dx between the last row and its images along the whole edge, and the
+    hyperviscosity stencils there near-singular (the Gaussian at dx 0.09 on a 16 m square
+    diverged so); the error region excludes whatever an edge sends either way."""
+    xs, ys = dom.lattice(dx)
+    out = [(np.array([xs[0], 0.0]), np.array([1.0, 0.0])),
+           (np.array([xs[-1], 0.0]), np.array([-1.0, 0.0])),
+           (np.array([0.0, ys[0]]), np.array([0.0, 1.0])),
+           (np.array([0.0, ys[-1]]), np.array([0.0, -1.0]))]
+    out += [(np.array(ob.shape.point), np.array(ob.shape.normal)) for ob in geometry.obstacles]
+    return out
+
+
+def _mirror_ghosts(x, y, mirrors, reach, dx):
+    """Mirror images of the nodes within ``reach`` of each mirror line, and of those near two
+    lines mirrored in both (corners): positions, source node, and the velocity map of each
+    image (index into the returned (M, 4) table of row-major 2 x 2 maps, 0 the identity).
+
+    An image is kept where its mirror is the only line it lies beyond (two lines for a double
+    image), so that the images of different mirrors do not overlap, and only when no node or
+    earlier image lies within dx/4 of it: a node on a wall is its own image, and one much
+    nearer to a wall than dx/8 would put its image so close as to spoil the local systems
+    (dropping an image keeps the weights exact for polynomials; it only loses symmetry)."""
+    P = np.column_stack([x, y])
+    side = np.column_stack([(P - p) @ n for p, n in mirrors])  # > 0 in the fluid
+    maps = [np.eye(2)] + [np.eye(2) - 2 * np.outer(n, n) for _, n in mirrors]
+    cand = []  # (positions, sources, map index), single images first
+
+    def beyond(G, lines):
+        s = np.column_stack([(G - p) @ n for p, n in mirrors])
+        others = np.delete(s, lines, axis=1)
+        return (others >= -1e-9 * dx).all(axis=1) & (s[:, lines] <= 1e-9 * dx).all(axis=1)
+
+    for a, (p, n) in enumerate(mirrors):
+        near = np.flatnonzero(side[:, a] < reach)
+        G = P[near] - 2 * np.outer(side[near, a], n)
+        ok = beyond(G, [a])
+        cand.append((G[ok], near[ok], np.full(int(ok.sum()), a + 1)))
+    for a, (pa, na) in enumerate(mirrors):
+        for b, (pb, nb) in enumerate(mirrors):
+            if a == b or abs(na @ nb) > 1 - 1e-12:  # parallel lines have no corner
+                continue
+            near = np.flatnonzero((side[:, a] < reach) & (side[:, b] < reach))
+            G = P[near] - 2 * np.outer(side[near, a], na)
+            G = G - 2 * np.outer((G - pb) @ nb, nb)
+            ok = beyond(G, [a, b])
+            maps.append(maps[b + 1] @ maps[a + 1])
+            cand.append((G[ok], near[ok], np.full(int(ok.sum()), len(maps) - 1)))
+    G = np.concatenate([c[0] for c in cand])
+    src = np.concatenate([c[1] for c in cand]).astype(np.int64)
+    mk = np.concatenate([c[2] for c in cand]).astype(np.int64)
+    tol = 0.25 * dx
+    keep = cKDTree(P).query(G, distance_upper_bound=tol)[0] > tol
+    G, src, mk = G[keep], src[keep], mk[keep]
+    keep = np.ones(src.size, bool)
+    pairs = cKDTree(G).query_pairs(tol, output_type="ndarray")
+    for i, j in pairs[np.argsort(pairs[:, 1], kind="stable")]:
+        if keep[i]:
+            keep[j] = False
+    # the maps actually used, renumbered (a domain without obstacles needs four)
+    used, mk = np.unique(np.concatenate([[0], mk[keep]]), return_inverse=True)
+    table = np.array([maps[k].ravel() for k in used])
+    return G[keep, 0], G[keep, 1], src[keep], mk[1:].astype(np.int8), table
 
 
 def operator_matrices(m: RBFFD) -> tuple[np.ndarray, np.ndarray]:
@@ -292,18 +393,19 @@ def operator_matrices(m: RBFFD) -> tuple[np.ndarray, np.ndarray]:
     H = np.eye(3 * N)
     rows = np.repeat(np.arange(N), n)
     cols = m.idx.ravel().astype(np.int64)
-    f = m.flip.ravel()
-    su, sv = 1.0 - 2.0 * (f & 1), 1.0 - 2.0 * ((f >> 1) & 1)
+    R = m.R[m.mirror.ravel()]  # the entry's velocity map: (u, v)_entry = R (u, v)_source
     rep = lambda a: np.repeat(a, n)  # noqa: E731
-    np.add.at(L, (rows, N + cols), rep(m.c[:, 0]) * m.wx.ravel() * su)
-    np.add.at(L, (rows, 2 * N + cols), rep(m.c[:, 0]) * m.wy.ravel() * sv)
-    np.add.at(L, (N + rows, cols), rep(m.c[:, 1]) * m.wx.ravel())
-    np.add.at(L, (2 * N + rows, cols), rep(m.c[:, 2]) * m.wy.ravel())
+    wx, wy = m.wx.ravel(), m.wy.ravel()
+    for col, (ru, rv) in ((N, (R[:, 0], R[:, 2])), (2 * N, (R[:, 1], R[:, 3]))):
+        # d(div u)/d(source velocity component) through the map
+        np.add.at(L, (rows, col + cols), rep(m.c[:, 0]) * (wx * ru + wy * rv))
+    np.add.at(L, (N + rows, cols), rep(m.c[:, 1]) * wx)
+    np.add.at(L, (2 * N + rows, cols), rep(m.c[:, 2]) * wy)
     if m.hv:
         w = m.hv_coef * m.wh.ravel()
         np.add.at(H, (rows, cols), rep(m.m[:, 0]) * w)
-        np.add.at(H, (N + rows, N + cols), rep(m.m[:, 1]) * w * su)
-        np.add.at(H, (2 * N + rows, 2 * N + cols), rep(m.m[:, 2]) * w * sv)
+        for f, g, r in ((1, 1, 0), (1, 2, 1), (2, 1, 2), (2, 2, 3)):
+            np.add.at(H, (f * N + rows, g * N + cols), rep(m.m[:, f]) * w * R[:, r])
     return L, H
 
 

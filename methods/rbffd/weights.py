@@ -10,13 +10,15 @@ with ``Phi_ij = |x_i - x_j|^m`` (odd m) and ``P`` the monomials of total degree 
 polynomial block makes the weights exact for every polynomial of degree d; the spline part
 fills the rest of the stencil (Flyer, Fornberg, Bayona & Barnett, JCP 321:21, 2016). Each
 system is written in coordinates shifted to the centre and scaled by dx, so that its entries
-are O(1) whatever the spacing, and solved by batched LU.
+are O(1) whatever the spacing, and solved by LU in a numba kernel (:mod:`.weights_ops`).
 """
 from __future__ import annotations
 
 import math
 
 import numpy as np
+
+from .weights_ops import OP_LAP, OP_X, OP_Y, solve_stencils
 
 #: operators this module builds: first derivatives and the k-th power of the Laplacian
 OPERATORS = ("x", "y", "lap")
@@ -79,10 +81,13 @@ def condition_numbers(x: np.ndarray, y: np.ndarray, stencils: np.ndarray, dx: fl
 
 def stencil_weights(x: np.ndarray, y: np.ndarray, stencils: np.ndarray, dx: float,
                     degree: int, phs: int, ops: tuple[str, ...], k: int = 1,
-                    chunk: int = 2048) -> list[np.ndarray]:
+                    singular: str = "raise") -> list[np.ndarray]:
     """Weights (N, n) of each operator in ``ops`` at every node, from the stencils (N, n)
     whose column 0 is the centre node: ``"x"``, ``"y"`` (first derivatives) or ``"lap"``
-    (``Lap^k``). One LU per stencil serves every operator."""
+    (``Lap^k``). One LU per stencil serves every operator. A stencil whose nodes do not
+    determine the polynomials of ``degree`` (all on ``degree`` lines, say) has a singular
+    system: ``singular="raise"`` refuses it naming the node, ``"nan"`` gives it NaN weights
+    (for a caller that retries those at a lower degree)."""
     for op in ops:
         if op not in OPERATORS:
             raise ValueError(f"unknown operator {op!r}; valid: {', '.join(OPERATORS)}")
@@ -97,23 +102,14 @@ def stencil_weights(x: np.ndarray, y: np.ndarray, stencils: np.ndarray, dx: floa
     if n < npoly:
         raise ValueError(f"a stencil of {n} nodes cannot carry degree {degree}: it needs at "
                          f"least {npoly} (the monomials of degree <= {degree})")
-    out = [np.empty((N, n)) for _ in ops]
-    scale = {"x": 1.0 / dx, "y": 1.0 / dx, "lap": dx ** (-2 * k)}
-    lap_poly = _lap_k_monomials(exps, k)
-    for s in range(0, N, chunk):
-        st = stencils[s:s + chunk]
-        A, X, Y = _systems(x, y, st, dx, exps, phs)
-        rc = np.hypot(X, Y)  # distance of each stencil node to the centre
-        rhs = np.zeros((st.shape[0], n + npoly, len(ops)))
-        for c, op in enumerate(ops):
-            if op in ("x", "y"):
-                # d/dx of |x - x_j|^m at the centre x = 0: m r^(m-2) (0 - X_j)
-                rhs[:, :n, c] = -phs * rc ** (phs - 2) * (X if op == "x" else Y)
-                rhs[:, n + (1 if op == "x" else 2), c] = 1.0  # d/dx x = 1, d/dy y = 1
-            else:
-                rhs[:, :n, c] = _lap_k_phs(rc, phs, k)
-                rhs[:, n:, c] = lap_poly
-        sol = np.linalg.solve(A, rhs)
-        for c, op in enumerate(ops):
-            out[c][s:s + chunk] = sol[:, :n, c] * scale[op]
-    return out
+    codes = np.array([{"x": OP_X, "y": OP_Y, "lap": OP_LAP}[op] for op in ops], np.int64)
+    out = np.empty((len(ops), N, n))
+    bad = np.zeros(N, np.int8)
+    lap_c = float(math.prod((phs - 2 * i) ** 2 for i in range(k)))
+    solve_stencils(np.ascontiguousarray(x, float), np.ascontiguousarray(y, float),
+                   np.ascontiguousarray(stencils, np.int64), float(dx), exps.astype(np.int64),
+                   int(phs), codes, int(k), lap_c, _lap_k_monomials(exps, k), out, bad)
+    if singular == "raise" and bad.any():
+        raise ValueError(f"the stencil of node {int(np.argmax(bad))} cannot carry degree "
+                         f"{degree}: its local system is singular (nodes on too few lines)")
+    return list(out)

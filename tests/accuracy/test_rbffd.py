@@ -137,14 +137,12 @@ def _volumes(m: RBFFD) -> np.ndarray:
     from scipy.spatial import ConvexHull, Voronoi
 
     from methods.rbffd.solver import _mirror_ghosts
-    dom = m.problem.domain
-    gx, gy, *_ = _mirror_ghosts(m.x, m.y, dom, 4 * m.disc.dx, m.disc.dx)
+    gx, gy, *_ = _mirror_ghosts(m.x, m.y, m.mirrors, 4 * m.disc.dx, m.disc.dx)
     # the edge nodes' own images were dropped (they coincide); put them back for the cells
     vor = Voronoi(np.column_stack([np.concatenate([m.x, gx]), np.concatenate([m.y, gy])]))
     V = np.array([ConvexHull(vor.vertices[vor.regions[vor.point_region[i]]]).volume
                   for i in range(m.x.size)])
-    on = ((np.abs(m.x - dom.xmin) < 1e-9) | (np.abs(m.x - dom.xmax) < 1e-9)).astype(float) \
-        + ((np.abs(m.y - dom.ymin) < 1e-9) | (np.abs(m.y - dom.ymax) < 1e-9))
+    on = sum(np.abs((m.x - p[0]) * n[0] + (m.y - p[1]) * n[1]) < 1e-9 for p, n in m.mirrors)
     return V / 2.0**on
 
 
@@ -205,10 +203,66 @@ def test_bad_options_refused_before_any_work(opts, match):
         RBFFD(g, resolve_discretisation(g, dx=0.24, cfl=0.5, **opts))
 
 
-def test_obstacles_refused_with_the_reason():
-    pb = WallPulse(theta=30.0)
-    with pytest.raises(ValueError, match="obstacles"):
+@pytest.mark.parametrize("name, match", [("cylinder", "curved walls"),
+                                         ("fluid-cylinder", "material regions"),
+                                         ("interface", "material regions")])
+def test_curved_walls_and_media_refused_with_the_reason(name, match):
+    from problems import get_problem
+    pb = get_problem(name)
+    with pytest.raises(ValueError, match=match):
         RBFFD(pb, resolve_discretisation(pb, dx=0.24, cfl=0.5))
+
+
+WALL_DXS = [0.12, 0.09, 0.06]
+
+
+@pytest.mark.parametrize("layout, delta", [("regular", 0.0), ("perturbed", 0.1),
+                                           ("fitted", 0.0)])
+def test_wall_at_30_degrees_converges_at_order_3_5(order, layout, delta):
+    """The pulse beside a rigid wall at 30 degrees [E30], the wall by mirror ghosts (p even,
+    the normal velocity odd through ``I - 2 n n^T``: exact for a plane): eps_pre at 0.01 s (the
+    reflection under way; half-width 6, so the ring meets no edge) falls at order >= 3.5 over
+    dx 0.12, 0.09, 0.06 on the cut lattice, its 10 % perturbation and the body-fitted layout,
+    as on the free pulse."""
+    pb = WallPulse(half_width=6.0, theta=30.0)
+    eps = [error_norms(pb, RBFFD(pb, resolve_discretisation(
+        pb, dx=dx, cfl=0.9, layout=layout, delta=delta, seed=0)).advance_to(0.01))["eps_pre"]
+        for dx in WALL_DXS]
+    assert order(WALL_DXS, eps) >= 3.5, eps
+
+
+def test_mirror_ghosts_are_exact_images():
+    """Every ghost of the 30-degree wall's 10 % cloud is the reflection of its source across
+    the wall or an edge (``x - 2 ((x - p).n) n``) and carries ``I - 2 n n^T`` (or a product of
+    two, in a corner); no ghost lies within dx/4 of a node or of another ghost."""
+    from methods.rbffd.solver import _mirror_ghosts
+    pb = WallPulse(half_width=3.0, theta=30.0, d=2.0, b=0.3)
+    m = RBFFD(pb, resolve_discretisation(pb, dx=0.1, cfl=0.9, layout="perturbed", delta=0.1,
+                                         seed=0))
+    gx, gy, src, mk, R = _mirror_ghosts(m.x, m.y, m.mirrors, 0.6, 0.1)
+    G, S = np.column_stack([gx, gy]), np.column_stack([m.x[src], m.y[src]])
+    refl = {}
+    for p, n in m.mirrors:
+        Rm = np.eye(2) - 2 * np.outer(n, n)
+        refl[tuple(np.round(Rm.ravel(), 12))] = (p, n)
+    hit = np.zeros(gx.size, bool)
+    for p, n in m.mirrors:
+        img = S - 2 * np.outer((S - p) @ n, n)
+        ok = (np.hypot(*(img - G).T) < 1e-12) & np.all(
+            np.abs(R[mk] - (np.eye(2) - 2 * np.outer(n, n)).ravel()) < 1e-12, axis=1)
+        hit |= ok
+    for a, (pa, na) in enumerate(m.mirrors):  # corners: two reflections
+        for pb_, nb in m.mirrors:
+            img = S - 2 * np.outer((S - pa) @ na, na)
+            img = img - 2 * np.outer((img - pb_) @ nb, nb)
+            Rab = (np.eye(2) - 2 * np.outer(nb, nb)) @ (np.eye(2) - 2 * np.outer(na, na))
+            hit |= (np.hypot(*(img - G).T) < 1e-12) & np.all(np.abs(R[mk] - Rab.ravel()) < 1e-12,
+                                                              axis=1)
+    assert hit.all() and (mk > 0).all()
+    assert np.any(np.abs(R[:, 1]) > 0.5)  # the oblique wall's map mixes u and v
+    tree = cKDTree(np.column_stack([m.x, m.y]))
+    assert tree.query(G)[0].min() > 0.025
+    assert cKDTree(G).query(G, k=2)[0][:, 1].min() > 0.025
 
 
 def test_plane_wave_from_its_driven_nodes_converges_at_order_4(order):
