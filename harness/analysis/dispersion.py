@@ -42,7 +42,9 @@ def omega_numerical(method: str, disc: Discretisation, kx, ky, c0: float) -> tup
     omega = np.where(stable, 2.0 / disc.dt * np.arcsin(np.sqrt(np.clip(W, 0.0, 4.0)) / 2), np.nan)
     b = 2.0 - W
     s = np.sqrt(np.maximum(b * b - 4, 0.0))
-    amp = np.where(stable, 1.0, np.maximum(np.abs(b - s), np.abs(b + s)) / 2)
+    gain = getattr(cls, "step_gain", None)  # a one-step scheme's |G| (leap-frog's is 1)
+    inside = 1.0 if gain is None else gain(w**2, disc)
+    amp = np.where(stable, inside, np.maximum(np.abs(b - s), np.abs(b + s)) / 2)
     return omega, amp
 
 
@@ -158,26 +160,35 @@ def phase_speed_table(cfls=(0.1, 0.35), angles=(0.0, 45.0)):
                 rows += [dict(method=method, kernel=kernel, h_ratio=hr, cfl=cfl, angle_deg=ang,
                               ppw=p, c_ratio=ci, amplification=a) for p, ci, a in zip(ppw, c, amp)]
     for cfl in cfls:
-        for scheme, disc in _grid_forms(cfl):
+        for method, scheme, disc in _grid_forms(cfl) + _rbffd_forms(cfl):
             for ang in angles:
-                c, amp = phase_speed_ratio("fdtd", disc, ppw, ang, c0=340.0)
+                c, amp = phase_speed_ratio(method, disc, ppw, ang, c0=340.0)
                 rows += [dict(method=scheme, kernel="", h_ratio=0.0, cfl=cfl, angle_deg=ang,
                               ppw=p, c_ratio=ci, amplification=a) for p, ci, a in zip(ppw, c, amp)]
     return pd.DataFrame(rows)
 
 
+#: rbffd's polynomial degrees [E69] in the dispersion tables
+RBFFD_DEGREES = (2, 4, 6)
+
+
+def _rbffd_forms(cfl: float, dx: float = 1.0) -> list[tuple[str, str, Discretisation]]:
+    """(method, label, discretisation) of rbffd at each degree, its default stencil."""
+    return [("rbffd", f"rbffd-d{deg}", _disc(dx, 1.0, cfl, degree=deg)) for deg in RBFFD_DEGREES]
+
+
 def _grid_forms(cfl: float, dx: float = 1.0) -> list[tuple[str, Discretisation]]:
     """(scheme label, discretisation) of fdtd's default and best-practice forms [E64]-[E66]."""
     cls = get_method("fdtd")
-    return [(cls.scheme_label(opts), _disc(dx, 1.0, cfl, **opts))
+    return [("fdtd", cls.scheme_label(opts), _disc(dx, 1.0, cfl, **opts))
             for opts in ({}, *cls.best_forms)]
 
 
 def stability_table():
     import pandas as pd
 
-    rows = [dict(method=scheme, kernel="", h_ratio=np.nan, cfl_max=cfl_limit("fdtd", disc))
-            for scheme, disc in _grid_forms(0.1)]
+    rows = [dict(method=scheme, kernel="", h_ratio=np.nan, cfl_max=cfl_limit(method, disc))
+            for method, scheme, disc in _grid_forms(0.1) + _rbffd_forms(0.1)]
     for method in ("sph", "csph"):
         for kernel in ("cubic", "wendland"):
             for hr in RATIOS[::5]:
@@ -236,7 +247,9 @@ def figures(out, phase, pwt, measured) -> None:
     for ax, (method, kernel) in zip(axes, (("sph", "cubic"), ("sph", "wendland"), ("csph", "cubic"))):
         for hr, g in sel[(sel.method == method) & (sel.kernel == kernel)].groupby("h_ratio"):
             ax.semilogx(g.ppw, g.c_ratio, label=f"h/dx = {hr:g}")
-        for scheme, ls in (("fdtd", "k--"), ("fdtd4", "k-."), ("fdtd4-dablain", "k:")):
+        for scheme, ls in (("fdtd", "k--"), ("fdtd4", "k-."), ("fdtd4-dablain", "k:"),
+                           *((f"rbffd-d{d}", f"C4{ls}") for d, ls in zip(RBFFD_DEGREES,
+                                                                         ("--", "-.", ":")))):
             f = sel[sel.method == scheme]
             ax.semilogx(f.ppw, f.c_ratio, ls, label={"fdtd": "fdtd (Yee)"}.get(scheme, scheme))
         ax.axhline(1.0, color="0.6", lw=0.6)

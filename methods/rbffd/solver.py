@@ -222,6 +222,28 @@ class RBFFD(Method):
                        + np.multiply.outer(np.asarray(ky, float), s[:, 1] * disc.dx))
         return np.stack([phase @ wx, phase @ wy]) / disc.dx
 
+    #: RK4's reach on the imaginary axis: ``|G(i w)| <= 1`` for ``w = omega_s dt <= 2 sqrt 2``
+    @classmethod
+    def stable_w(cls, disc: Discretisation) -> float:
+        return 2.0 * math.sqrt(2.0)
+
+    @staticmethod
+    def _rk4_gain(w2) -> np.ndarray:
+        """RK4's factor ``G(i w)`` a step on a mode ``d/dt = i omega_s``, ``w = omega_s dt``."""
+        z = 1j * np.sqrt(np.asarray(w2, float))
+        return 1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24
+
+    @classmethod
+    def time_symbol(cls, w2, disc: Discretisation):
+        """RK4 [E71]: the phase ``theta = arg G(i w)`` of a step is its ``omega dt``, so the
+        dispersion analysis' ``sin^2(omega dt/2) = W/4`` holds with ``W = 4 sin^2(theta/2)``."""
+        return 4.0 * np.sin(np.angle(cls._rk4_gain(w2)) / 2) ** 2
+
+    @classmethod
+    def step_gain(cls, w2, disc: Discretisation):
+        """``|G(i w)| = 1 - w^6/144 + ...``: RK4's damping a step."""
+        return np.abs(cls._rk4_gain(w2))
+
     @property
     def p(self) -> np.ndarray:
         return self.q[:, 0]

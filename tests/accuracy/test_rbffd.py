@@ -295,3 +295,23 @@ def test_driven_strip_with_its_relaxation_band_is_stable():
     assert np.max(np.abs(np.linalg.eigvals(step_matrix(m)))) - 1 < 1e-8
     m._relax = m._relax[:0]  # the same cloud without the band
     assert np.max(np.abs(np.linalg.eigvals(step_matrix(m)))) - 1 > 1e-3
+
+
+@pytest.mark.parametrize("degree", [2, 4, 6])
+def test_dispersion_analysis_predicts_a_standing_mode_to_round_off(degree):
+    """On the regular lattice between mirror edges every stencil is the infinite lattice's, so
+    ``cos(k (x - x0))`` is an eigenmode: after n steps (hyperviscosity off) it is
+    ``amp^n cos(omega n dt)`` times itself, with omega and amp from the dispersion module (the
+    method's symbol, RK4's time symbol and gain), to round-off."""
+    from harness.analysis.dispersion import omega_numerical
+    g = GaussianPulse(half_width=1.2, b=0.3)
+    d = resolve_discretisation(g, dx=0.1, cfl=0.9, degree=degree, hyperviscosity="off")
+    m = RBFFD(g, d)
+    k, n = math.pi * 5 / 2.4, 50  # 5 half-wavelengths across the 2.4 m patch
+    mode = np.cos(k * (m.x + 1.2))
+    m.q[:] = 0.0
+    m.q[:, 0] = mode
+    m.advance_to(n * d.dt)
+    om, amp = omega_numerical("rbffd", d, np.array([k]), np.array([0.0]), g.c0)
+    assert amp[0] ** n < 1.0 - 1e-3  # RK4 damps this mode measurably over 50 steps
+    assert np.max(np.abs(m.p - mode * amp[0] ** n * np.cos(om[0] * n * d.dt))) < 1e-12
