@@ -64,12 +64,18 @@ class Discretisation:
 
 def resolve_discretisation(problem: Problem, dx: float | None = None, h: float | None = None,
                            h_ratio: float | None = None, dt: float | None = None,
-                           cfl: float | None = None, **options) -> Discretisation:
-    """Fill dx, h, dt from the problem defaults; explicit h beats h/dx, explicit dt beats C."""
+                           cfl: float | None = None, method: type | None = None,
+                           **options) -> Discretisation:
+    """Fill dx, h, dt from the problem defaults; explicit h beats h/dx, explicit dt beats C.
+    With ``method``, a method that has its own Courant number (:meth:`Method.default_cfl`)
+    takes it where neither dt nor C is given (a study's case of that method)."""
     d = problem.defaults
     dx = d.dx if dx is None else dx
     if h is None:
         h = dx * h_ratio if h_ratio is not None else (d.h if d.h is not None else dx * d.h_ratio)
+    if dt is None and cfl is None and method is not None:
+        cfl = method.default_cfl(Discretisation.make(dx=float(dx), h=float(h), dt=1.0,
+                                                     **options))
     if dt is None:
         if cfl is None:
             cfl = d.cfl
@@ -192,6 +198,12 @@ class Method(ABC):
     @classmethod
     def cfl_limit(cls, disc: Discretisation) -> float | None:
         """Largest stable Courant number, or None when no hard limit is known."""
+        return None
+
+    @classmethod
+    def default_cfl(cls, disc: Discretisation) -> float | None:
+        """The method's own Courant number where a case gives none, or None for the
+        problem's (the published protocol's C 0.1 for the particle methods and FDTD)."""
         return None
 
     @classmethod

@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pandas as pd
 
+from methods import get_method, resolve_discretisation
 from problems import get_problem
 
 from ..output import style
@@ -20,11 +21,21 @@ C0 = get_problem("plane-wave").medium.c0
 
 # quick variants: fewer points, and for cfl / ratio a 2x coarser lattice (same C and h/dx range)
 def cfl_cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
-    if quick:
-        return [plane_wave_case(quick, method=m, dx=0.10, h=0.20, dt=float(dt))
-                for m in methods for dt in np.linspace(2e-5, 2.72e-4, 6)]
-    return [plane_wave_case(quick, method=m, dx=0.05, h=0.10, dt=float(dt))
-            for m in methods for dt in np.linspace(2e-6, 1.36e-4, 30)]
+    """The published dt range (C 0.014-0.92 at dx 0.05) for a method without a hard Courant
+    limit; a method with one sweeps its own range, ``C = limit/n ... limit``."""
+    dx, n = (0.10, 6) if quick else (0.05, 30)
+    out = []
+    for m in methods:
+        cls = get_method(m)
+        lim = cls.cfl_limit(resolve_discretisation(get_problem("plane-wave"), dx=dx, cfl=0.1))
+        if lim is None:
+            lo, hi = (2e-5, 2.72e-4) if quick else (2e-6, 1.36e-4)
+            out += [plane_wave_case(quick, method=m, dx=dx, h=2 * dx, dt=float(dt))
+                    for dt in np.linspace(lo, hi, n)]
+        else:
+            out += [plane_wave_case(quick, method=m, dx=dx, cfl=float(c))
+                    for c in np.linspace(lim / n, lim, n)]
+    return out
 
 
 def ratio_cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
@@ -59,6 +70,12 @@ def _rows(data: StudyData, x: str) -> pd.DataFrame:
 def _plot(r: pd.DataFrame, x: str, xlabel: str, title: str, extra=None):
     plt = style.pyplot()
     fig, ax = plt.subplots(figsize=(7, 4.2))
+    _draw(ax, r, x, xlabel, title, extra)
+    return fig, ax
+
+
+def _draw(ax, r: pd.DataFrame, x: str, xlabel: str, title: str, extra=None) -> None:
+    """eps_pre of the runs against x on ax, divergent runs marked above them."""
     ok = ~r.diverged_run
     ax.plot(r[x][ok], r.eps_pre[ok], "o", ms=4, label="eps_pre")
     if (~ok).any():
@@ -71,27 +88,37 @@ def _plot(r: pd.DataFrame, x: str, xlabel: str, title: str, extra=None):
     ax.set_yscale("log")
     ax.set_title(title)
     ax.legend(fontsize=8)
-    return fig, ax
 
 
 def report_cfl(data: StudyData) -> list[str]:
-    r = _rows(data, "cfl")
-    r["eps_pre_ma4"] = moving_average(r.eps_pre.to_numpy())
-    tidy = r[["dt", "cfl", "dx", "h", "steps", "eps_pre", "eps_pre_ma4", "eps_vel", "eps_rho",
-              "status", "error"]]
-    ok = r[~r.diverged_run]
-    last = ok.cfl.max() if len(ok) else math.nan
-    first_bad = r[r.diverged_run].cfl.min() if r.diverged_run.any() else math.nan
-    md = markdown(["dt (s)", "C", "eps_pre", "4-pt mean", "status"],
-                  [[f"{x.dt:.4g}", f"{x.cfl:.3f}", fmt_e(x.eps_pre), fmt_e(x.eps_pre_ma4), x.status]
-                   for x in r.itertuples()])
-    md += (f"\nLargest stable C: {last:.3f}; smallest divergent C: "
-           f"{'none' if math.isnan(first_bad) else f'{first_bad:.3f}'}.\n")
-    files = write_table(data.out, "sweep_cfl", tidy, md, "sweep-cfl: eps_pre against C")
-    fig, ax = _plot(r, "cfl", "Courant number C = c0 dt / dx", f"sweep-cfl (dx {r.dx.iloc[0]:g}, h {r.h.iloc[0]:g})",
-                    lambda ax: ax.plot(r.cfl, r.eps_pre_ma4, "-", label="4-point moving average"))
-    ax.legend(fontsize=8)
-    return files + [p.name for p in style.save(fig, data.out / "sweep_cfl", ("png", "svg"))]
+    """Per method: eps_pre against C with its 4-point moving average, and the largest stable
+    and smallest divergent C; one panel a method (each sweeps its own range)."""
+    rows = _rows(data, "cfl")
+    parts, mds = [], []
+    for method, r in rows.groupby("method", sort=False):
+        r = r.reset_index(drop=True)
+        r["eps_pre_ma4"] = moving_average(r.eps_pre.to_numpy())
+        parts.append(r)
+        ok = r[~r.diverged_run]
+        last = ok.cfl.max() if len(ok) else math.nan
+        first_bad = r[r.diverged_run].cfl.min() if r.diverged_run.any() else math.nan
+        mds.append(f"### {method} (dx {r.dx.iloc[0]:g})\n\n" + markdown(
+            ["dt (s)", "C", "eps_pre", "4-pt mean", "status"],
+            [[f"{x.dt:.4g}", f"{x.cfl:.3f}", fmt_e(x.eps_pre), fmt_e(x.eps_pre_ma4), x.status]
+             for x in r.itertuples()])
+            + f"\nLargest stable C: {last:.3f}; smallest divergent C: "
+              f"{'none' if math.isnan(first_bad) else f'{first_bad:.3f}'}.\n")
+    r = pd.concat(parts, ignore_index=True)
+    tidy = r[["method", "dt", "cfl", "dx", "h", "steps", "eps_pre", "eps_pre_ma4", "eps_vel",
+              "eps_rho", "status", "error"]]
+    files = write_table(data.out, "sweep_cfl", tidy, "\n".join(mds), "sweep-cfl: eps_pre against C")
+    plt = style.pyplot()
+    fig, axes = plt.subplots(1, len(parts), figsize=(7 * len(parts), 4.2), squeeze=False)
+    for ax, p in zip(axes[0], parts):
+        _draw(ax, p, "cfl", "Courant number C = c0 dt / dx",
+              f"sweep-cfl, {p.method.iloc[0]} (dx {p.dx.iloc[0]:g})",
+              lambda ax, p=p: ax.plot(p.cfl, p.eps_pre_ma4, "-", label="4-point moving average"))
+    return files + [q.name for q in style.save(fig, data.out / "sweep_cfl", ("png", "svg"))]
 
 
 def report_ratio(data: StudyData) -> list[str]:
@@ -145,8 +172,8 @@ def report_dx(data: StudyData) -> list[str]:
     return files + [p.name for p in style.save(fig, data.out / "sweep_dx", ("png", "svg"))]
 
 
-CFL = Study("sweep-cfl", "eps_pre against the Courant number, plane wave (sph)", cfl_cases,
-            report_cfl, methods=("sph",))
+CFL = Study("sweep-cfl", "eps_pre against the Courant number, plane wave (sph; rbffd over "
+            "its own range)", cfl_cases, report_cfl, methods=("sph", "rbffd"))
 RATIO = Study("sweep-ratio", "eps_pre and neighbour count against h/dx, plane wave (sph)",
               ratio_cases, report_ratio, methods=("sph",))
 DX = Study("sweep-dx", "eps_pre against dx with a straight-line fit, plane wave (sph)", dx_cases,

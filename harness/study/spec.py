@@ -31,7 +31,7 @@ class CaseSpec:
 
     def resolve(self) -> tuple:
         problem = get_problem(self.problem, **self.problem_params)
-        disc = resolve_discretisation(problem, **self.disc)
+        disc = resolve_discretisation(problem, method=get_method(self.method), **self.disc)
         times = tuple(float(t) for t in (self.times or problem.output_times))
         return problem, disc, times
 

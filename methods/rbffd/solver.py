@@ -28,6 +28,10 @@ from .weights import n_monomials, stencil_weights
 #: 25 x 25 patches (regular and 25 % perturbed, seed 0; docs/rbffd.md), rounded down, for the
 #: default stencil, spline and hyperviscosity of each degree
 MEASURED_LIMIT = {2: 1.39, 4: 1.12, 6: 0.94}
+#: rbffd's rigid-wall treatments (the wall study's treatments)
+WALLS = ("mirror",)
+#: a study's case of rbffd that gives no Courant number runs at this fraction of the limit
+DEFAULT_CFL_FRACTION = 0.8
 #: width (in dx) and peak rate (in c0/dx) of the relaxation band beside a driven strip
 RELAX, RELAX_RATE = 4.0, 0.5
 #: degree -> (stencil nodes, spline power, hyperviscosity k, gamma); the hyperviscosity
@@ -50,6 +54,9 @@ class RBFFDOptions(MethodOptions):
                       type=int)
     hyperviscosity: str = option("on", "rbffd hyperviscosity once per step [E70]: on or off",
                                  choices=("on", "off"))
+    rbffd_wall: str = option("mirror", "rbffd rigid walls: mirror (ghost images of the nodes "
+                             "across each straight wall, p even, normal velocity odd)",
+                             choices=WALLS)
 
     def validate(self) -> None:
         super().validate()
@@ -75,6 +82,8 @@ class RBFFD(Method):
     #: fitted: layers parallel to the walls of the problem's obstacles [E37]
     layouts = ("regular", "perturbed", "fitted")
     Options = RBFFDOptions
+    #: the option that selects how rigid walls are realised, and its choices (studies read it)
+    wall_option = ("rbffd_wall", WALLS)
     family = "particle"
     style = {"color": "C4", "marker": "D"}
     check_every = 20
@@ -210,6 +219,12 @@ class RBFFD(Method):
         KX, KY = np.meshgrid(k, k)
         K = cls.symbol(KX, KY, Discretisation.make(dx=1.0, h=1.0, dt=1.0, **o.as_dict()))
         return float(2 * math.sqrt(2) / np.max(np.hypot(K[0], K[1])))
+
+    @classmethod
+    def default_cfl(cls, disc: Discretisation) -> float:
+        """:data:`DEFAULT_CFL_FRACTION` of :meth:`cfl_limit`: RK4's time error is then well
+        below the degree's space error at every level the studies run (docs/rbffd.md)."""
+        return round(DEFAULT_CFL_FRACTION * cls.cfl_limit(disc), 2)
 
     @classmethod
     def symbol(cls, kx, ky, disc: Discretisation) -> np.ndarray:
