@@ -206,10 +206,12 @@ RBFFD_BYTES_PER_ENTRY = 4 + 8 + 8 + 1
 RBFFD_BYTES_PER_NODE = 3 * 8 + 3 * 8 + 3 * 8 + 6 * 8 + 3 * 8
 
 
-def rbffd_stage(n_points: float = 2.5e5, n: int = 37) -> Workload:
+def rbffd_stage(n_points: float = 2.5e5, n: int = 37,
+                hyperviscosity: bool = False) -> Workload:
     """One RK4 stage of rbffd [E71] (:func:`methods.rbffd.ops.rk4_stage`) on a regular lattice
     of about ``n_points`` nodes with its ``n``-nearest stencils (weights random: the stage's
-    cost does not depend on their values). Work: node-stages."""
+    cost does not depend on their values), or with ``hyperviscosity`` the once-a-step
+    hyperviscosity pass [E70] on the same stencils. Work: node-stages (node-passes)."""
     from scipy.spatial import cKDTree
 
     side = int(round(np.sqrt(n_points)))
@@ -228,8 +230,13 @@ def rbffd_stage(n_points: float = 2.5e5, n: int = 37) -> Workload:
 
     def run():
         rbffd_ops.rk4_stage(q, idx, wx, wy, mirror, R, c, q0, acc, out, 0.1, 0.1, False)
-    run()
-    return Workload("rbffd_stage", run, float(N), "node-stages")
+
+    def run_hv():
+        rbffd_ops.hyperviscosity(q, idx, wx, mirror, R, 1e-3, c, out)
+    f = run_hv if hyperviscosity else run
+    f()
+    return Workload("rbffd_hyperviscosity" if hyperviscosity else "rbffd_stage", f, float(N),
+                    "node-passes" if hyperviscosity else "node-stages")
 
 
 def method_steps(method: str, n_points: float, steps: int = 5, **disc) -> tuple[Workload, object]:

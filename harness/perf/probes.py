@@ -156,21 +156,26 @@ def rbffd_rate(n_points: float, rounds: int, out: dict, copy_mib: int = 512) -> 
     """rbffd's fused RK4 stage: node-stages/s, its fraction of a copy roofline for its own
     traffic (:data:`~harness.perf.hotpaths.RBFFD_BYTES_PER_ENTRY` a stencil entry and
     :data:`~harness.perf.hotpaths.RBFFD_BYTES_PER_NODE` a node, the copy timed in the same
-    rounds), and a node-step (four stages) over an FDTD cell-update."""
+    rounds), the hyperviscosity pass's share of a step, and a node-step (four stages and the
+    hyperviscosity) over an FDTD cell-update."""
     st = hp.rbffd_stage(n_points)
-    a = np.random.default_rng(0).random(copy_mib * 2**20 // 8)
-    b = np.empty_like(a)
-    stream_copy(a, b)
-    m = medians({"stage": st.run, "copy": lambda: stream_copy(a, b)}, rounds)
+    hv = hp.rbffd_stage(n_points, hyperviscosity=True)
+    copy = hp.copy_stream(copy_mib)
+    m = medians({"stage": st.run, "hv": hv.run, "copy": copy.run}, rounds)
     n = 37
     bytes_stage = hp.RBFFD_BYTES_PER_ENTRY * n + hp.RBFFD_BYTES_PER_NODE
     rate = st.work / m["stage"]
     out["rbffd_node_stages_per_s"] = rate
     out["rbffd_stage"] = {"n_points": int(st.work), "stencil": n, "bytes_per_node_stage":
-                          bytes_stage, "seconds": m["stage"]}
-    out["rbffd_stage_roofline_fraction"] = rate * bytes_stage / (16 * a.size / m["copy"])
+                          bytes_stage, "seconds": m["stage"],
+                          "hyperviscosity_seconds": m["hv"]}
+    # the step is four stages and one hyperviscosity pass
+    out["rbffd_hyperviscosity_share_of_step"] = m["hv"] / (4 * m["stage"] + m["hv"])
+    bw = out["rbffd_copy_bandwidth_bytes_per_s"] = copy.work / m["copy"]
+    out["rbffd_stage_roofline_fraction"] = rate * bytes_stage / bw
     if "fdtd_cell_updates_per_s" in out:
-        out["rbffd_node_step_over_fdtd_cell_update"] = (4 / rate) * out["fdtd_cell_updates_per_s"]
+        node_step = (4 * m["stage"] + m["hv"]) / st.work
+        out["rbffd_node_step_over_fdtd_cell_update"] = node_step * out["fdtd_cell_updates_per_s"]
 
 
 def scaling(sizes: list[float], rounds: int) -> dict:

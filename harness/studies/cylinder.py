@@ -64,12 +64,14 @@ class Setup:
 
     def choices(self, method: str) -> tuple[str | None, tuple] | None:
         """The method's option and the choices the study iterates, None if it has no place in
-        the study: beside walls its ``wall_option``; across media its ``media_option``, or one
+        the study (its check refuses the problem): beside walls its ``wall_option``; across media its ``media_option``, or one
         run without an option if it runs the problem's media all the same (FDTD's per-cell
         media)."""
+        if not runs_problem(method, get_problem(self.problem)):
+            return None  # e.g. straight walls only (rbffd's mirror ghosts) beside a cylinder
         if self.option == "wall_option":
             return getattr(get_method(method), "wall_option", None)
-        return media_choices(method) if runs_problem(method, get_problem(self.problem)) else None
+        return media_choices(method)
 
     def layouts(self, method: str, seeds, deltas) -> list[tuple[str, float, int]]:
         """Beside walls the wall layouts (cut, perturbed, fitted); without walls regular and

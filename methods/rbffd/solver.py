@@ -115,13 +115,16 @@ class RBFFD(Method):
         if not geo.obstacles:
             x, y = regular_lattice(dom, d.dx)
         elif d.layout == "fitted":
-            x, y = (c := fitted(dom, geo, d.dx)[0]).x, c.y
+            c = fitted(dom, geo, d.dx)[0]
+            x, y, vol = c.x, c.y, c.vol
         else:
             x, y, on = cut_lattice(dom, geo, d.dx, keep_boundary=True)
+        if d.layout != "fitted" or not geo.obstacles:
+            vol = np.full(x.size, d.dx**2)
         mirrors = self.mirrors = _mirrors(dom, geo, d.dx)
         inside = np.all([(x - p[0]) * nrm[0] + (y - p[1]) * nrm[1] >= -tol
                          for p, nrm in mirrors[:4]], axis=0)  # a fitted layer's ends
-        x, y = x[inside], y[inside]
+        x, y, vol = x[inside], y[inside], vol[inside]
         if on is not None:
             on = on[inside]
         # driven and copied nodes as the particle methods classify them (they stay regular)
@@ -149,7 +152,8 @@ class RBFFD(Method):
             line = np.abs((x - p[0]) * nrm[0] + (y - p[1]) * nrm[1]) < tol
             on_x |= line & (abs(nrm[0]) == 1.0)
             on_y |= line & (abs(nrm[1]) == 1.0)
-        self.x, self.y = x, y
+            vol = np.where(line, 0.5 * vol, vol)  # the half on the fluid side
+        self.x, self.y, self.vol = x, y, vol
         N = x.size
         # driven nodes are held (rate 0; the boundary sets them after each stage); the side
         # rows a problem copies stay on the lattice, as for the particle methods, but are
@@ -197,6 +201,21 @@ class RBFFD(Method):
         self.info = {"n_points": int(N), "n_ghosts": int(gx.size), "stencil": int(n),
                      "phs": int(m), "degree": int(self.opts.degree),
                      "n_driven": int(self._driven.size)}
+        if geo.obstacles:
+            self._energy0 = self.energy()
+
+    def energy(self) -> float:
+        """Acoustic energy ``sum V_i (p'_i^2/(2 rho0 c0^2) + rho0 |u_i|^2/2)`` in the layout's
+        volumes (the particle methods' quadrature: dx^2 a lattice or perturbed node, half that
+        on a wall, the fitted layers' own), what a wall must not create."""
+        med = self.problem.medium
+        q = self.q
+        return float(np.sum(self.vol * (q[:, 0]**2 / (2 * med.rho0 * med.c0**2)
+                                        + 0.5 * med.rho0 * (q[:, 1]**2 + q[:, 2]**2))))
+
+    def _after_advance(self) -> None:
+        if self.problem.geometry.obstacles:  # what the walls do to the energy
+            self.info["energy_rel"] = self.energy() / self._energy0
 
     @classmethod
     def bytes_per_point(cls, disc: Discretisation) -> float:

@@ -78,11 +78,16 @@ def test_sweep_cfl_quick(store):
     out = run(store, "sweep-cfl")
     r = pd.read_csv(out / "sweep_cfl.csv")
     assert len(r) == len(STUDIES["sweep-cfl"].cases(True))
-    assert np.all(np.diff(r.cfl) > 0) and r.cfl.max() == pytest.approx(0.925, abs=1e-3)
-    y = r.eps_pre.to_numpy()
-    for i in range(3, len(y)):  # the trailing 4-point mean, recomputed
-        assert r.eps_pre_ma4[i] == pytest.approx(y[i - 3:i + 1].mean(), rel=1e-6)
-    assert r.eps_pre_ma4[:3].isna().all()
+    sph, rb = r[r.method == "sph"], r[r.method == "rbffd"]
+    assert np.all(np.diff(sph.cfl) > 0) and sph.cfl.max() == pytest.approx(0.925, abs=1e-3)
+    # rbffd sweeps its own range, up to its measured limit, stable all the way
+    assert np.all(np.diff(rb.cfl) > 0) and rb.cfl.max() == pytest.approx(1.12, abs=1e-9)
+    assert (rb.status == "done").all()
+    for g in (sph, rb):  # the trailing 4-point mean of each method's series, recomputed
+        y, ma = g.eps_pre.to_numpy(), g.eps_pre_ma4.to_numpy()
+        for i in range(3, len(y)):
+            assert ma[i] == pytest.approx(y[i - 3:i + 1].mean(), rel=1e-6)
+        assert np.isnan(ma[:3]).all()
 
 
 def test_sweep_ratio_quick(store):

@@ -82,9 +82,9 @@ def test_convergence_quick(tmp_path):
     assert main(["study", "convergence", "--quick", "--out", str(out), "--jobs", "2"]) == 0
     rows = pd.read_csv(out / "runs.csv")
     assert (rows["status"] == "done").all()
-    # (sph, csph, cspm) x 3 layouts x 3 dx + fdtd x 3 dx + its two best forms x 2 dx (the
-    # finest level skipped)
-    assert len(rows) == 2 * (3 * 3 * 3 + 3 + 2 * 2)
+    # (sph, csph, cspm, rbffd) x 3 layouts x 3 dx + fdtd x 3 dx + its two best forms x 2 dx
+    # (the finest level skipped)
+    assert len(rows) == 2 * (4 * 3 * 3 + 3 + 2 * 2)
     orders = pd.read_csv(out / "orders.csv")
     scheme = by_scheme(rows).method  # cspm, fdtd4, fdtd4-dablain: forms of csph and fdtd
     for o in orders.itertuples():  # the fit, recomputed from the tidy rows

@@ -25,7 +25,8 @@ def test_quick_wall_study_has_every_combination(quick_wall):
     assert len(rows) == 2 * len(cases) and (rows.status == "done").all()
     combos = set(zip(rows.method, rows.treatment))
     assert combos == {("sph", "dummy"), ("sph", "mirror"), ("csph", "dummy"),
-                      ("csph", "mirror"), ("fdtd", "conformal"), ("fdtd", "staircase")}
+                      ("csph", "mirror"), ("fdtd", "conformal"), ("fdtd", "staircase"),
+                      ("rbffd", "mirror")}
     assert set(rows[rows.method != "fdtd"].layout) == {"regular", "perturbed", "fitted"}
     # no instability to the last output time; every wall keeps the energy within its bound
     assert np.isfinite(rows.eps_pre).all() and (rows.energy_rel < 1.05).all()
