@@ -177,8 +177,9 @@ def _taguchi_minutes(dt=None):
     return float(r.wall_s.sum() / 60)
 
 
-def _cfl() -> pd.DataFrame:
-    d = csv("sweep-cfl/sweep_cfl.csv").sort_values("cfl")
+def _cfl(method: str = "sph") -> pd.DataFrame:
+    d = csv("sweep-cfl/sweep_cfl.csv")
+    d = d[d.method == method].sort_values("cfl")
     assert (d.status == "done").all()
     return d
 
@@ -299,15 +300,15 @@ DERIVED = [
          .over_regular_10.iloc[0]),)),
     (RESULTS, "12 of them, took {:.1f} min on 2 cores;", lambda: (minutes("published"),)),
     # durations of the committed runs
-    (RESULTS, "4 cases, {:.1f} min on 2 cores: `started`", lambda: (minutes("table9"),)),
-    (RESULTS, "in a run of {:.1f} min on 2 cores (`started`", lambda: (minutes("convergence"),)),
-    (RESULTS, "h/dx 1.44; {:.2f} min on 2 cores after the SPH speed work", lambda: (minutes("snapshots"),)),
+    (RESULTS, "(22 cases, {:.1f} min on 2 cores: `started`", lambda: (minutes("table9"),)),
+    (RESULTS, "the 6 not shared with table9 in a run of {:.1f} min on 2 cores", lambda: (minutes("convergence"),)),
+    (RESULTS, "the rbffd case added with issue 31 in {:.2f} min on 2 cores", lambda: (minutes("snapshots"),)),
     (RESULTS, "(45 cases, {:.1f} min: `started`", lambda: (minutes("cputime"),)),
     (RESULTS, "add up to {:.1f} min", lambda: (csv("cputime/cputime.csv").wall_total_s.sum() / 60,)),
     (RESULTS, "(27 runs; {:.1f} min", lambda: (minutes("taguchi"),)),
     (RESULTS, "{:.1f} of the cases' {:.1f} min of `wall_s`",
      lambda: (_taguchi_minutes(5e-7), _taguchi_minutes())),
-    (RESULTS, "1.36e-4 s; {:.1f} min", lambda: (minutes("sweep-cfl"),)),
+    (RESULTS, "added in a run of {:.1f} min on 2 cores: `started`", lambda: (minutes("sweep-cfl"),)),
     (RESULTS, "101 runs, {:.2f} min on 2 cores", lambda: (minutes("sweep-ratio"),)),
     (RESULTS, "C 0.35; {:.2f} min", lambda: (minutes("sweep-dx"),)),
     # cputime
@@ -342,6 +343,11 @@ DERIVED = [
               _cfl().cfl.iloc[0], _cfl().eps_pre.iloc[-1], _cfl().cfl.iloc[-1],
               _cfl().eps_pre_ma4.dropna().iloc[0], _cfl().eps_pre_ma4.iloc[-1])),
     (USAGE, "above C = {:.3f}, the top of the sweep-cfl study's range", lambda: (_cfl().cfl.max(),)),
+    (RESULTS, "its measured limit {:.2f} (30 runs", lambda: (_cfl("rbffd").cfl.max(),)),
+    (RESULTS, "eps_pre falls from {:.2e} at C {:.4f} to {:.2e} at {:.2f}, about {:.0f} times below",
+     lambda: (_cfl("rbffd").eps_pre.iloc[0], _cfl("rbffd").cfl.iloc[0],
+              _cfl("rbffd").eps_pre.iloc[-1], _cfl("rbffd").cfl.iloc[-1],
+              round(_cfl().eps_pre.iloc[-1] / _cfl("rbffd").eps_pre.iloc[-1], -3))),
     (RESULTS, "asks for `--force` above C = {:.3f}", lambda: (_cfl().cfl.max(),)),
     # sweep-ratio
     (RESULTS, "({:.1f} particles per wavelength", lambda: (_ppw(),)),
@@ -434,11 +440,14 @@ TRACEABLE = [
      ["dispersion/plane_wave_prediction.csv", "dispersion/plane_wave_measured.csv"],
      ["800", "0.05", "0.35", "0.065", "0.015"], (1,)),
     (RESULTS, "csph beats sph by", "0.00716 at 0.06)", ["table9/table9.csv"], [], (1,)),
+    (RESULTS, "**rbffd** (issue 31; degree 4,", "(7.841e-06 at dx 0.04).",
+     ["table9/table9.csv", "convergence/orders.csv", "convergence/convergence.csv"],
+     ["0.9", "0.24", "0.12", "0.06", "0.04"], (1,)),
     (RESULTS, "The csph records (`runs.csv`) also give", "at dx 0.06.", ["table9/runs.csv"], [],
      (1,)),
     (RESULTS, "Headlines: FDTD converges at second order", "not at 0.24 or 0.04.",
      ["convergence/convergence.csv", "convergence/orders.csv"], ["0.015", "1.44"], (1,)),
-    (RESULTS, "eps_pre at 2000 steps (t = 7.06 ms)", "csph 1.48e-3.",
+    (RESULTS, "eps_pre at 2000 steps (t = 7.06 ms)", "rbffd 8.05e-6.",
      ["snapshots/snapshots.csv"], ["1.44", "2000"], (1, 1e3)),
     (RESULTS, "At 160801 particles", "27.6 ms", ["cputime/cputime.csv"], [], (1, 1e3)),
     (RESULTS, "FDTD: 4.25 ms/step at 2563201 cells", "cell-updates/s)", ["cputime/cputime.csv"],
@@ -617,7 +626,7 @@ def test_results_table9_table_is_table9_csv():
     rows = _table((ROOT / RESULTS).read_text(), "| method | t (s) | dx 0.12 regular")
     cols = [(0.12, "regular"), (0.12, "5%"), (0.12, "10%"),
             (0.06, "regular"), (0.06, "5%"), (0.06, "10%")]
-    assert len(rows) == 9  # sph, csph, cspm, fdtd at two times
+    assert len(rows) == 11  # sph, csph, cspm, fdtd, rbffd at two times
     for method, t, *cells in rows[1:]:
         for (dx, layout), cell in zip(cols, cells):
             if cell == "n/a":
@@ -634,7 +643,7 @@ def test_results_convergence_table_is_orders_and_convergence_csv():
     rows = _table((ROOT / RESULTS).read_text(), "| method | layout | order at 0.02 s")
     orders, conv = csv("convergence/orders.csv"), csv("convergence/convergence.csv")
     deltas = {"regular": 0.0, "5 %": 0.05, "10 %": 0.1}
-    assert len(rows) == 11  # sph, csph, cspm on 3 layouts, fdtd
+    assert len(rows) == 14  # sph, csph, cspm, rbffd on 3 layouts, fdtd
     for method, layout, o2, o4, eps in rows[1:]:
         delta = deltas[layout]
         for t, printed in ((0.02, o2), (0.04, o4)):
