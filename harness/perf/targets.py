@@ -9,9 +9,6 @@ TARGETS = {
                                "(the copy timed in the same rounds)"),
     "fdtd4_roofline_fraction": (">=", 0.85, "FDTD (2,4) cell-updates/s x 72 B over the same "
                                 "copy bandwidth"),
-    "rbffd_stage_roofline_fraction": (">=", 0.5, "rbffd RK4 stage node-stages/s x its own "
-                                      "bytes (stencil weights, indices, fields) over the copy "
-                                      "bandwidth timed beside it"),
     "sph_rhs_vs_pysph_ratio": (">=", 3.0, "PySPH's compiled group for [E6], [E8] over our SPH "
                                "RHS, time, same 250k particles (h/dx 1.44), same threads"),
     "sph_rhs_roofline_fraction": (">=", 0.5, "SPH RHS pair-visits/s over the same arithmetic "

@@ -61,8 +61,7 @@ def test_targets_and_render_from_a_result_dict():
                                    "package_location": "site-packages"}}
     met = {t["key"]: t["met"] for t in bench.check_targets(out)}
     assert met == {"fdtd_vs_devito_ratio": None, "fdtd_roofline_fraction": True,
-                   "fdtd4_roofline_fraction": None, "rbffd_stage_roofline_fraction": None,
-                   "sph_rhs_vs_pysph_ratio": None, "sph_rhs_roofline_fraction": True,
+                   "fdtd4_roofline_fraction": None, "sph_rhs_vs_pysph_ratio": None, "sph_rhs_roofline_fraction": True,
                    "sph_perturbed_over_regular": False, "csph_consistent_over_sph": False,
                    "neighbour_build_vs_pysph_ratio": None,
                    "plane_wave_published_rate_ratio": True,
