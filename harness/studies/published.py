@@ -174,6 +174,7 @@ def sweeps_side(rows: dict[str, pd.DataFrame]) -> pd.DataFrame:
         r = rows.get(h.sweep)
         if r is None:
             continue
+        r = r[r.method == "sph"]  # the published sweeps are of sph (rbffd sweeps C beside it)
         sel = r[(r[h.x] >= h.x_min - 1e-12) & (r[h.x] <= h.x_max + 1e-12) & (r.status == "done")]
         for norm in NORMS:
             v = sel[[h.x, norm]].dropna().sort_values(h.x)

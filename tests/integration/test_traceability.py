@@ -303,7 +303,7 @@ DERIVED = [
     (RESULTS, "(22 cases, {:.1f} min on 2 cores: `started`", lambda: (minutes("table9"),)),
     (RESULTS, "the 6 not shared with table9 in a run of {:.1f} min on 2 cores", lambda: (minutes("convergence"),)),
     (RESULTS, "the rbffd case added with issue 31 in {:.2f} min on 2 cores", lambda: (minutes("snapshots"),)),
-    (RESULTS, "(45 cases, {:.1f} min: `started`", lambda: (minutes("cputime"),)),
+    (RESULTS, "alone ({:.2f} min: `started`", lambda: (minutes("cputime"),)),
     (RESULTS, "add up to {:.1f} min", lambda: (csv("cputime/cputime.csv").wall_total_s.sum() / 60,)),
     (RESULTS, "(27 runs; {:.1f} min", lambda: (minutes("taguchi"),)),
     (RESULTS, "{:.1f} of the cases' {:.1f} min of `wall_s`",
