@@ -120,7 +120,7 @@ def test_sweeps_and_sensitivity(quick_published):
     sw = pd.read_csv(quick_published / "sweeps.csv")
     assert set(sw.sweep) == {"sweep-cfl", "sweep-ratio", "sweep-dx"}
     cfl = pd.read_csv(ROOT / "results" / "sweep-cfl" / "runs.csv")
-    cfl = cfl[cfl.cfl <= 0.4]
+    cfl = cfl[(cfl.cfl <= 0.4) & (cfl.method == "sph")]
     row = sw[(sw.sweep == "sweep-cfl") & (sw.norm == "eps_pre_dom")].iloc[0]
     assert row.ours_min == pytest.approx(cfl.eps_pre_dom.min(), rel=1e-12)
     assert row.ours_max == pytest.approx(cfl.eps_pre_dom.max(), rel=1e-12)
