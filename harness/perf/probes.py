@@ -158,11 +158,11 @@ def rbffd_rate(n_points: float, rounds: int, out: dict, copy_mib: int = 512) -> 
     :data:`~harness.perf.hotpaths.RBFFD_BYTES_PER_NODE` a node, the copy timed in the same
     rounds), the hyperviscosity pass's share of a step, and a node-step (four stages and the
     hyperviscosity) over an FDTD cell-update."""
-    st = hp.rbffd_stage(n_points)
-    hv = hp.rbffd_stage(n_points, hyperviscosity=True)
+    n = 37  # degree 4's default stencil
+    st = hp.rbffd_stage(n_points, n)
+    hv = hp.rbffd_stage(n_points, n, hyperviscosity=True)
     copy = hp.copy_stream(copy_mib)
     m = medians({"stage": st.run, "hv": hv.run, "copy": copy.run}, rounds)
-    n = 37
     bytes_stage = hp.RBFFD_BYTES_PER_ENTRY * n + hp.RBFFD_BYTES_PER_NODE
     rate = st.work / m["stage"]
     out["rbffd_node_stages_per_s"] = rate

@@ -247,23 +247,20 @@ def test_mirror_ghosts_are_exact_images():
                                          seed=0))
     gx, gy, src, mk, R = _mirror_ghosts(m.x, m.y, m.mirrors, 0.6, 0.1)
     G, S = np.column_stack([gx, gy]), np.column_stack([m.x[src], m.y[src]])
-    refl = {}
-    for p, n in m.mirrors:
-        Rm = np.eye(2) - 2 * np.outer(n, n)
-        refl[tuple(np.round(Rm.ravel(), 12))] = (p, n)
+    def reflect(P, p, n):
+        return P - 2 * np.outer((P - p) @ n, n)
+
+    def house(n):
+        return np.eye(2) - 2 * np.outer(n, n)
+
+    def matches(img, Rm):
+        return (np.hypot(*(img - G).T) < 1e-12) & np.all(np.abs(R[mk] - Rm.ravel()) < 1e-12,
+                                                          axis=1)
     hit = np.zeros(gx.size, bool)
-    for p, n in m.mirrors:
-        img = S - 2 * np.outer((S - p) @ n, n)
-        ok = (np.hypot(*(img - G).T) < 1e-12) & np.all(
-            np.abs(R[mk] - (np.eye(2) - 2 * np.outer(n, n)).ravel()) < 1e-12, axis=1)
-        hit |= ok
-    for a, (pa, na) in enumerate(m.mirrors):  # corners: two reflections
-        for pb_, nb in m.mirrors:
-            img = S - 2 * np.outer((S - pa) @ na, na)
-            img = img - 2 * np.outer((img - pb_) @ nb, nb)
-            Rab = (np.eye(2) - 2 * np.outer(nb, nb)) @ (np.eye(2) - 2 * np.outer(na, na))
-            hit |= (np.hypot(*(img - G).T) < 1e-12) & np.all(np.abs(R[mk] - Rab.ravel()) < 1e-12,
-                                                              axis=1)
+    for pa, na in m.mirrors:
+        hit |= matches(reflect(S, pa, na), house(na))
+        for pb_, nb in m.mirrors:  # corners: two reflections
+            hit |= matches(reflect(reflect(S, pa, na), pb_, nb), house(nb) @ house(na))
     assert hit.all() and (mk > 0).all()
     assert np.any(np.abs(R[:, 1]) > 0.5)  # the oblique wall's map mixes u and v
     tree = cKDTree(np.column_stack([m.x, m.y]))
