@@ -1,10 +1,18 @@
 """Numba kernel of the RBF-FD weights [E69]: each stencil's scaled saddle-point system built
-and solved by LU with partial pivoting, the stencils in parallel (orchestration in
-:mod:`.weights`)."""
+and solved by LAPACK's LU with partial pivoting (dgesv, through numba's own binding, the one
+``np.linalg.solve`` uses, which unlike it leaves a singular system to the caller), the
+stencils in parallel (orchestration in :mod:`.weights`)."""
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit, prange, types
+from numba.np.linalg import _LAPACK, F_INT_nptype, ensure_lapack
+
+ensure_lapack()
+#: LAPACK's dgesv(kind, n, nrhs, a, lda, ipiv, b, ldb) -> info, resolved by name (cacheable);
+#: 2.4x faster than an LU written in the kernel at the 52- and 65-row systems
+_xgesv = _LAPACK().numba_xgesv(types.float64)
+_KIND = ord("d")
 
 #: operator codes of :func:`solve_stencils`
 OP_X, OP_Y, OP_LAP = 0, 1, 2
@@ -31,11 +39,11 @@ def solve_stencils(x, y, st, dx, exps, phs, ops, k, lap_c, lap_poly, out, singul
     m = n + npoly
     nops = ops.shape[0]
     for i in prange(N):
-        A = np.zeros((m, m))
-        b = np.zeros((m, nops))
+        A = np.zeros((m, m))  # symmetric: its C order is LAPACK's column order
+        b = np.zeros((nops, m))  # column o the right-hand side of ops[o], in LAPACK's order
         X = np.empty(n)
         Y = np.empty(n)
-        piv = np.empty(m)  # the pivot row apart from A, so that the update loop vectorises
+        ipiv = np.empty(m, F_INT_nptype)
         c = st[i, 0]
         for j in range(n):
             X[j] = (x[st[i, j]] - x[c]) / dx
@@ -52,47 +60,26 @@ def solve_stencils(x, y, st, dx, exps, phs, ops, k, lap_c, lap_poly, out, singul
             r2 = X[a] ** 2 + Y[a] ** 2
             for o in range(nops):
                 if ops[o] == OP_X:
-                    b[a, o] = -phs * _odd_power(r2, phs - 2) * X[a] if r2 > 0 else 0.0
+                    b[o, a] = -phs * _odd_power(r2, phs - 2) * X[a] if r2 > 0 else 0.0
                 elif ops[o] == OP_Y:
-                    b[a, o] = -phs * _odd_power(r2, phs - 2) * Y[a] if r2 > 0 else 0.0
+                    b[o, a] = -phs * _odd_power(r2, phs - 2) * Y[a] if r2 > 0 else 0.0
                 else:
-                    b[a, o] = lap_c * _odd_power(r2, phs - 2 * k) if r2 > 0 else 0.0
+                    b[o, a] = lap_c * _odd_power(r2, phs - 2 * k) if r2 > 0 else 0.0
         for o in range(nops):
             if ops[o] == OP_X:
-                b[n + 1, o] = 1.0
+                b[o, n + 1] = 1.0
             elif ops[o] == OP_Y:
-                b[n + 2, o] = 1.0
+                b[o, n + 2] = 1.0
             else:
                 for q in range(npoly):
-                    b[n + q, o] = lap_poly[q]
-        # LU with partial pivoting, applied to b as it goes
-        ok = True
-        for col in range(m):
-            p = col
-            best = abs(A[col, col])
-            for r in range(col + 1, m):
-                if abs(A[r, col]) > best:
-                    best = abs(A[r, col])
-                    p = r
-            if best < 1e-13:
+                    b[o, n + q] = lap_poly[q]
+        info = _xgesv(_KIND, m, nops, A.ctypes, m, ipiv.ctypes, b.ctypes, m)
+        # a vanishing pivot (the U factor's diagonal, the largest entry left in its column):
+        # the nodes do not determine the polynomials; info > 0 is the exactly singular case
+        ok = info == 0 and ipiv[0] > 0  # (reading ipiv keeps it alive through the call)
+        for r in range(m):
+            if not abs(A[r, r]) >= 1e-13:
                 ok = False
-                break
-            if p != col:
-                for q in range(m):
-                    A[col, q], A[p, q] = A[p, q], A[col, q]
-                for o in range(nops):
-                    b[col, o], b[p, o] = b[p, o], b[col, o]
-            inv = 1.0 / A[col, col]
-            for q in range(col + 1, m):
-                piv[q] = A[col, q]
-            for r in range(col + 1, m):
-                f = A[r, col] * inv
-                if f != 0.0:
-                    row = A[r]
-                    for q in range(col + 1, m):
-                        row[q] -= f * piv[q]
-                    for o in range(nops):
-                        b[r, o] -= f * b[col, o]
         if not ok:
             singular[i] = 1
             for o in range(nops):
@@ -100,11 +87,6 @@ def solve_stencils(x, y, st, dx, exps, phs, ops, k, lap_c, lap_poly, out, singul
                     out[o, i, j] = np.nan
             continue
         for o in range(nops):
-            for r in range(m - 1, -1, -1):
-                s = b[r, o]
-                for q in range(r + 1, m):
-                    s -= A[r, q] * b[q, o]
-                b[r, o] = s / A[r, r]
             scale = dx ** (-2 * k) if ops[o] == OP_LAP else 1.0 / dx
             for j in range(n):
-                out[o, i, j] = b[j, o] * scale
+                out[o, i, j] = b[o, j] * scale

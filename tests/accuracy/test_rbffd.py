@@ -65,6 +65,22 @@ def test_lattice_weights_are_antisymmetric():
     assert abs(w[0].sum()) <= 1e-12 * np.max(np.abs(w))
 
 
+def test_a_stencil_on_too_few_lines_is_refused_or_marked():
+    """Nodes on two lines cannot determine the quadratics ((x - 5)(x - 5.1) vanishes on both
+    lines): the system is singular, refused naming the stencil, or, for a caller that retries,
+    given NaN weights while the good stencils keep theirs."""
+    x, y = _cloud(0.1)
+    _, good = cKDTree(np.column_stack([x, y])).query([[0.0, 0.0]], k=21)
+    xs = np.concatenate([x, np.repeat([5.0, 5.1], 11)])
+    ys = np.concatenate([y, np.tile(np.arange(11) * 0.1, 2)])
+    bad = np.arange(x.size, xs.size)[None, :21]
+    st = np.concatenate([good, bad])
+    with pytest.raises(ValueError, match="node 1 cannot carry degree 2"):
+        stencil_weights(xs, ys, st, 0.1, 2, 3, ("x",))
+    w, = stencil_weights(xs, ys, st, 0.1, 2, 3, ("x",), singular="nan")
+    assert np.isfinite(w[0]).all() and np.isnan(w[1]).all()
+
+
 def _patch(degree: int, delta: float, hv: str = "on") -> RBFFD:
     g = GaussianPulse(half_width=1.0, b=0.3)
     d = resolve_discretisation(g, dx=0.1, cfl=0.9, layout="perturbed" if delta else "regular",
