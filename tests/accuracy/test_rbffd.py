@@ -81,6 +81,20 @@ def test_a_stencil_on_too_few_lines_is_refused_or_marked():
     assert np.isfinite(w[0]).all() and np.isnan(w[1]).all()
 
 
+def test_scaled_systems_do_not_depend_on_the_spacing():
+    """[E69] in coordinates divided by dx: the same cloud at dx 0.1 and 1e-3 gives the same
+    condition numbers (to round-off) and weights that scale as 1/dx, so that the conditioning
+    stated at one level (docs/rbffd.md) holds at every level."""
+    from methods.rbffd.weights import condition_numbers
+    x, y = _cloud(0.1)
+    _, st = cKDTree(np.column_stack([x, y])).query(np.column_stack([x[:40], y[:40]]), k=37)
+    s = 1e-3 / 0.1
+    k1, k2 = (condition_numbers(x * f, y * f, st, 0.1 * f, 4, 5) for f in (1.0, s))
+    np.testing.assert_allclose(k2, k1, rtol=1e-8)
+    (w1,), (w2,) = (stencil_weights(x * f, y * f, st, 0.1 * f, 4, 5, ("x",)) for f in (1.0, s))
+    np.testing.assert_allclose(w2 * s, w1, rtol=1e-9, atol=1e-9 * np.abs(w1).max())
+
+
 def _patch(degree: int, delta: float, hv: str = "on") -> RBFFD:
     g = GaussianPulse(half_width=1.0, b=0.3)
     d = resolve_discretisation(g, dx=0.1, cfl=0.9, layout="perturbed" if delta else "regular",
