@@ -9,6 +9,9 @@ TARGETS = {
                                "(the copy timed in the same rounds)"),
     "fdtd4_roofline_fraction": (">=", 0.85, "FDTD (2,4) cell-updates/s x 72 B over the same "
                                 "copy bandwidth"),
+    "rbffd_stage_roofline_fraction": (">=", 0.5, "rbffd's fused RK4 stage: node-stages/s x its "
+                                      "own traffic (weights, indices, node rows) over the "
+                                      "same copy bandwidth"),
     "sph_rhs_vs_pysph_ratio": (">=", 3.0, "PySPH's compiled group for [E6], [E8] over our SPH "
                                "RHS, time, same 250k particles (h/dx 1.44), same threads"),
     "sph_rhs_roofline_fraction": (">=", 0.5, "SPH RHS pair-visits/s over the same arithmetic "
@@ -57,6 +60,12 @@ def render(out: dict) -> str:
              f"{out['fdtd_grid']['n']}^2, {out['fdtd_grid']['steps']} steps"],
             ["FDTD (2,4) cell-updates/s", _fmt(out.get("fdtd4_cell_updates_per_s"))],
             ["Devito cell-updates/s", _fmt(out.get("devito_cell_updates_per_s"))],
+            ["rbffd node-stages/s (degree 4, 37-node stencils)",
+             _fmt(out.get("rbffd_node_stages_per_s"))],
+            ["rbffd hyperviscosity pass, share of a step",
+             _fmt(out.get("rbffd_hyperviscosity_share_of_step"))],
+            ["rbffd node-step over FDTD cell-update, seconds",
+             _fmt(out.get("rbffd_node_step_over_fdtd_cell_update"))],
             ["SPH RHS pair-visits/s, regular / 10 % perturbed / 1 thread",
              f"{out['sph_pair_visits_per_s']:.3e} / {out['sph_pair_visits_per_s_perturbed']:.3e}"
              f" / {out['sph_pair_visits_per_s_1_thread']:.3e}"],

@@ -61,7 +61,8 @@ def test_targets_and_render_from_a_result_dict():
                                    "package_location": "site-packages"}}
     met = {t["key"]: t["met"] for t in bench.check_targets(out)}
     assert met == {"fdtd_vs_devito_ratio": None, "fdtd_roofline_fraction": True,
-                   "fdtd4_roofline_fraction": None, "sph_rhs_vs_pysph_ratio": None, "sph_rhs_roofline_fraction": True,
+                   "fdtd4_roofline_fraction": None, "rbffd_stage_roofline_fraction": None,
+                   "sph_rhs_vs_pysph_ratio": None, "sph_rhs_roofline_fraction": True,
                    "sph_perturbed_over_regular": False, "csph_consistent_over_sph": False,
                    "neighbour_build_vs_pysph_ratio": None,
                    "plane_wave_published_rate_ratio": True,
@@ -121,7 +122,7 @@ def test_bench_render_of_the_committed_result(capsys):
     pairs = np.sum((side - np.abs(sx[inside])) * (side - np.abs(sy[inside])))
     assert data["sph_particles"] == side**2
     assert data["sph_mean_neighbours"] == approx(pairs / side**2)
-    assert set(data["scaling_exponent"]) == {"sph", "csph", "fdtd"}
+    assert set(data["scaling_exponent"]) == {"sph", "csph", "fdtd", "rbffd"}
     for m, sc in data["scaling"].items():
         n = [q["n_points"] for q in sc["points"]]
         t = [q["seconds_per_step"] for q in sc["points"]]
@@ -138,8 +139,9 @@ def test_bench_render_of_the_committed_result(capsys):
         else:
             op, thr = t["target"].split()
             assert t["met"] == (v >= float(thr) if op == ">=" else v <= float(thr)), key
-    assert len(data["targets"]) == len(TARGETS) + 3 and {t["key"] for t in data["targets"]} >= {
-        f"scaling_exponent.{m}" for m in ("sph", "csph", "fdtd")}
+    assert len(data["targets"]) == len(TARGETS) + len(data["scaling_exponent"]) and {
+        t["key"] for t in data["targets"]} >= {
+        f"scaling_exponent.{m}" for m in ("sph", "csph", "fdtd", "rbffd")}
     assert main(["bench", "--render", str(path)]) == 0
     printed = capsys.readouterr().out
     md = (ROOT / "results" / "bench" / "bench.md").read_text()
