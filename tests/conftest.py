@@ -10,7 +10,8 @@ that honest:
   that the other worker cannot keep it waiting;
 - a waiting OpenMP thread sleeps instead of spinning (``OMP_WAIT_POLICY=passive``, set before
   numba loads its threading layer), so that one worker's idle threads do not take the cores
-  from the other's.
+  from the other's, and BLAS runs one thread a worker (``OPENBLAS_NUM_THREADS=1``, set before
+  numpy loads it: two workers of two BLAS threads each made a 1323-row ``eigvals`` 6x slower).
 """
 from __future__ import annotations
 
@@ -20,12 +21,13 @@ import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 
-import numpy as np
-import pytest
-
 _RUN = os.environ.get("PYTEST_XDIST_TESTRUNUID")  # set by xdist, the same in every worker
 if _RUN:
     os.environ.setdefault("OMP_WAIT_POLICY", "passive")
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402  (after the thread settings, which it reads when it loads)
+import pytest  # noqa: E402
 
 #: folders whose tests time something and must run alone
 TIMING = ("perf",)
