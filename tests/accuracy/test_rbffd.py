@@ -52,6 +52,24 @@ def test_derivatives_of_every_monomial_exact(degree, delta):
             assert np.max(np.abs(num - exact[c])) <= 1e-10 * scale, (a, b)
 
 
+@pytest.mark.parametrize("delta", [0.0, 0.1, 0.25])
+def test_hyperviscosity_weights_apply_lap3_exactly_to_polynomials(delta):
+    """[E70]: the Lap^3 weights (degree 6, r^9, 37 nodes) give Lap^3 of every monomial of
+    degree <= 6: ``C(3, a/2) a! b!`` for x^a y^b with a + b = 6, a and b even, else 0. The
+    bound is the solve's: condition number (2.5e13 at most at 25 %,
+    results/rbffd/conditioning.md) times 2.2e-16, relative to the largest value (6! = 720)."""
+    dx = 0.1
+    x, y = _cloud(delta, dx)
+    c = np.flatnonzero((np.abs(x) < 3 * dx) & (np.abs(y) < 3 * dx))
+    _, st = cKDTree(np.column_stack([x, y])).query(np.column_stack([x[c], y[c]]), k=37)
+    w, = stencil_weights(x, y, st, dx, 6, 9, ("lap",), 3)
+    for a, b in monomial_exponents(6):
+        exact = (math.comb(3, a // 2) * math.factorial(a) * math.factorial(b)
+                 if a + b == 6 and a % 2 == 0 else 0.0)
+        num = np.sum(w * (x**a * y**b)[st], axis=1)
+        assert np.max(np.abs(num - exact)) <= 2.5e13 * 2.2e-16 * 720, (a, b)
+
+
 def test_lattice_weights_are_antisymmetric():
     """On the regular lattice a node's stencil is symmetric, so its d/dx weights are odd:
     ``w(-s) = -w(s)`` to round-off, and they sum to 0."""
