@@ -64,9 +64,9 @@ class Setup:
 
     def choices(self, method: str) -> tuple[str | None, tuple] | None:
         """The method's option and the choices the study iterates, None if it has no place in
-        the study (its check refuses the problem): beside walls its ``wall_option``; across media its ``media_option``, or one
-        run without an option if it runs the problem's media all the same (FDTD's per-cell
-        media)."""
+        the study (its check refuses the problem): beside walls its ``wall_option``; across
+        media its ``media_option``, or one run without an option if it runs the problem's
+        media all the same (FDTD's per-cell media)."""
         if not runs_problem(method, get_problem(self.problem)):
             return None  # e.g. straight walls only (rbffd's mirror ghosts) beside a cylinder
         if self.option == "wall_option":
