@@ -200,10 +200,11 @@ def gaussian_exact(n: int = 1_000_000) -> Workload:
 
 
 #: bytes an rbffd stage streams per stencil entry (uint32 index, float64 d/dx and d/dy
-#: weights, int8 mirror-map index) and per node (p, u, v gathered once, the rate scales, y0, the
-#: accumulator read and written, the next stage written)
-RBFFD_BYTES_PER_ENTRY = 4 + 8 + 8 + 1
-RBFFD_BYTES_PER_NODE = 3 * 8 + 3 * 8 + 3 * 8 + 6 * 8 + 3 * 8
+#: weights) and per node (its ghost flag, p, u, v gathered once, the rate scales, y0, the
+#: accumulator read and written, the next stage written); a node whose stencil holds a ghost
+#: also reads an int8 mirror-map index per entry, but such nodes are a layout's edge only
+RBFFD_BYTES_PER_ENTRY = 4 + 8 + 8
+RBFFD_BYTES_PER_NODE = 1 + 3 * 8 + 3 * 8 + 3 * 8 + 6 * 8 + 3 * 8
 
 
 def rbffd_stage(n_points: float = 2.5e5, n: int = 37,
@@ -224,15 +225,16 @@ def rbffd_stage(n_points: float = 2.5e5, n: int = 37,
     mirror = np.zeros(idx.shape, np.int8)
     R = np.eye(2).reshape(1, 4)
     N = X.size
+    ghosted = np.zeros(N, np.uint8)  # the bulk of a layout: no ghost in the stencil
     q = rng.standard_normal((N, 3)) * 1e-3
     c = np.ones((N, 3))
     q0, acc, out = (np.zeros((N, 3)) for _ in range(3))
 
     def run():
-        rbffd_ops.rk4_stage(q, idx, wx, wy, mirror, R, c, q0, acc, out, 0.1, 0.1, False)
+        rbffd_ops.rk4_stage(q, idx, wx, wy, mirror, ghosted, R, c, q0, acc, out, 0.1, 0.1, False)
 
     def run_hv():
-        rbffd_ops.hyperviscosity(q, idx, wx, mirror, R, 1e-3, c, out)
+        rbffd_ops.hyperviscosity(q, idx, wx, mirror, ghosted, R, 1e-3, c, out)
     f = run_hv if hyperviscosity else run
     f()
     return Workload("rbffd_hyperviscosity" if hyperviscosity else "rbffd_stage", f, float(N),

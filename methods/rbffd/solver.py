@@ -32,6 +32,9 @@ MEASURED_LIMIT = {2: 1.39, 4: 1.12, 6: 0.94}
 WALLS = ("mirror",)
 #: a study's case of rbffd that gives no Courant number runs at this fraction of the limit
 DEFAULT_CFL_FRACTION = 0.8
+#: radius, in stencil radii, of the sponge (peak rate RELAX_RATE) where an oblique wall meets
+#: a truncated edge
+CORNER_SPONGE = 2.0
 #: width (in dx) and peak rate (in c0/dx) of the relaxation band beside a driven strip
 RELAX, RELAX_RATE = 4.0, 0.5
 #: degree -> (stencil nodes, spline power, hyperviscosity k, gamma); the hyperviscosity
@@ -115,7 +118,8 @@ class RBFFD(Method):
         if not geo.obstacles:
             x, y = regular_lattice(dom, d.dx)
         elif d.layout == "fitted":
-            c = fitted(dom, geo, d.dx)[0]
+            # nodes on the wall, then layers k dx from it over a stencil's reach
+            c = fitted(dom, geo, d.dx, 1 + math.ceil(math.sqrt(n / math.pi)), on_wall=True)[0]
             x, y, vol = c.x, c.y, c.vol
         else:
             x, y, on = cut_lattice(dom, geo, d.dx, keep_boundary=True)
@@ -148,11 +152,12 @@ class RBFFD(Method):
         # nodes on a mirror line along an axis hold their normal velocity at 0 (an oblique
         # line's nodes see a mirror-symmetric stencil, whose normal rate vanishes)
         on_x, on_y = np.zeros(x.size, bool), np.zeros(x.size, bool)
-        for p, nrm in mirrors:
+        for a, (p, nrm) in enumerate(mirrors):
             line = np.abs((x - p[0]) * nrm[0] + (y - p[1]) * nrm[1]) < tol
             on_x |= line & (abs(nrm[0]) == 1.0)
             on_y |= line & (abs(nrm[1]) == 1.0)
-            vol = np.where(line, 0.5 * vol, vol)  # the half on the fluid side
+            if a < 4 or d.layout != "fitted":  # the fitted wall layer's volumes are halved
+                vol = np.where(line, 0.5 * vol, vol)  # the half on the fluid side
         self.x, self.y, self.vol = x, y, vol
         N = x.size
         # driven nodes are held (rate 0; the boundary sets them after each stage); the side
@@ -174,6 +179,12 @@ class RBFFD(Method):
             self._relax = np.flatnonzero(band)
             sigma = RELAX_RATE * med.c0 / d.dx * (1 - dist[band] / (RELAX * d.dx)) ** 2
             self._relax_w = (1.0 - np.exp(-sigma * d.dt))[:, None]
+        # a sponge where an oblique wall meets a truncated edge (docs/rbffd.md, Edges)
+        rad = CORNER_SPONGE * math.sqrt(n / math.pi) * d.dx
+        dist = _oblique_corner_distance(mirrors, x, y)
+        self._sponge = np.flatnonzero(dist < rad)
+        sigma = RELAX_RATE * med.c0 / d.dx * (1 - dist[self._sponge] / rad) ** 2
+        self._sponge_keep = np.exp(-sigma * d.dt)
         gx, gy, src, mk, self.R = _mirror_ghosts(x, y, mirrors,
                                                  (math.sqrt(n / math.pi) + 3) * d.dx, d.dx)
         X, Y = np.concatenate([x, gx]), np.concatenate([y, gy])
@@ -184,6 +195,7 @@ class RBFFD(Method):
         g = np.where(ghost, st - N, 0)
         self.idx = np.where(ghost, src[g], st).astype(np.uint32)
         self.mirror = np.where(ghost, mk[g], 0).astype(np.int8)
+        self.ghosted = (self.mirror != 0).any(axis=1).astype(np.uint8)
         self.wx, self.wy = wx, wy
         K, ir = med.rho0 * med.c0**2, 1.0 / med.rho0
         # the rates' scales; the normal velocity of a wall node stays 0
@@ -292,7 +304,7 @@ class RBFFD(Method):
 
     def _advance(self, nsteps: int) -> None:
         dt = self.disc.dt
-        w = (self.idx, self.wx, self.wy, self.mirror, self.R, self.c)
+        w = (self.idx, self.wx, self.wy, self.mirror, self.ghosted, self.R, self.c)
         q, acc, sa, sb = self.q, self.acc, self.sa, self.sb
         bc = self._impose if self._driven.size else lambda a, t: None
         for _ in range(nsteps):
@@ -306,13 +318,16 @@ class RBFFD(Method):
             ops.rk4_stage(sa, *w, q, acc, sb, dt / 6, 0.0, False)
             bc(acc, t + dt)  # before the hyperviscosity, which must see one time level
             if self.hv:
-                ops.hyperviscosity(acc, self.idx, self.wh, self.mirror, self.R, self.hv_coef,
+                ops.hyperviscosity(acc, self.idx, self.wh, self.mirror, self.ghosted, self.R,
+                                  self.hv_coef,
                                   self.m, q)
             else:
                 q[:] = acc
             bc(q, t + dt)
             if self._relax.size:
                 self._relax_band(t + dt)
+            if self._sponge.size:
+                ops.scale_rows(q, self._sponge, self._sponge_keep)
             self.step += 1
 
     def _impose(self, a: np.ndarray, t: float) -> None:
@@ -387,6 +402,22 @@ def _mirrors(dom, geometry, dx: float) -> list[tuple[np.ndarray, np.ndarray]]:
            (np.array([0.0, ys[-1]]), np.array([0.0, -1.0]))]
     out += [(np.array(ob.shape.point), np.array(ob.shape.normal)) for ob in geometry.obstacles]
     return out
+
+
+def _oblique_corner_distance(mirrors, x, y) -> np.ndarray:
+    """Distance of each node to the nearest point where a wall's mirror line meets a truncated
+    edge's at an angle other than 90 degrees (+inf if there is none): there the two images do
+    not close into a layout of the symmetric problem (the wedge is no pi/k), and the folded
+    operator has growing modes (docs/rbffd.md, Edges)."""
+    dist = np.full(x.size, np.inf)
+    for pw, nw in mirrors[4:]:
+        for pe, ne in mirrors[:4]:
+            c = abs(nw @ ne)
+            if c < 1e-12 or c > 1 - 1e-12:
+                continue
+            corner = np.linalg.solve(np.array([nw, ne]), np.array([pw @ nw, pe @ ne]))
+            dist = np.minimum(dist, np.hypot(x - corner[0], y - corner[1]))
+    return dist
 
 
 def _mirror_ghosts(x, y, mirrors, reach, dx):
@@ -467,7 +498,8 @@ def operator_matrices(m: RBFFD) -> tuple[np.ndarray, np.ndarray]:
 
 def step_matrix(m: RBFFD) -> np.ndarray:
     """One step as a matrix: ``H`` after classical RK4 of ``dt L``, then the relaxation band's
-    ``(1 - w)`` (its pull towards the exact solution is the affine part), over the nodes that
+    ``(1 - w)`` (its pull towards the exact solution is the affine part) and the corner
+    sponge's ``exp(-sigma dt)``, over the nodes that
     are not driven (the driven ones are data)."""
     L, H = operator_matrices(m)
     A = m.disc.dt * L
@@ -478,6 +510,8 @@ def step_matrix(m: RBFFD) -> np.ndarray:
     if m._relax.size:
         for f in range(3):
             G[f * N + m._relax] *= 1.0 - m._relax_w
+    for f in range(3):
+        G[f * N + m._sponge] *= m._sponge_keep[:, None]
     act = np.flatnonzero(~m.bnd.driven_mask)
     ix = np.concatenate([act, N + act, 2 * N + act])
     return G[np.ix_(ix, ix)]

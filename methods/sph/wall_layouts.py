@@ -112,24 +112,38 @@ def _layers(shape: Shape, domain: Domain, dx: float, depths: np.ndarray,
     return Cloud(x[keep], y[keep], v[keep], np.full(int(keep.sum()), index, np.int64))
 
 
-def fitted(domain: Domain, geometry: Geometry, dx: float,
-           n_layers: int = FITTED_LAYERS) -> tuple[Cloud, np.ndarray]:
-    """Body-fitted fluid: ``n_layers`` layers at distances ``(k + 1/2) dx`` from each wall,
-    then the lattice points farther than ``n_layers dx`` from every wall. Returns the cloud
-    (layer volumes exact, lattice volumes dx^2) and the mask of its blend band (the particles
-    within one layer spacing of the junction), whose volumes :func:`blend_volumes` replaces."""
+def fitted(domain: Domain, geometry: Geometry, dx: float, n_layers: int = FITTED_LAYERS,
+           on_wall: bool = False) -> tuple[Cloud, np.ndarray]:
+    """Body-fitted fluid: ``n_layers`` layers parallel to each wall, then the lattice points
+    beyond them. The layers lie at distances ``(k + 1/2) dx`` (k = 0 ... n_layers - 1) and the
+    lattice starts at ``n_layers dx``; with ``on_wall`` (a method whose nodes carry the wall) the
+    first layer is on the wall, the layers lie at ``k dx`` and the lattice starts at
+    ``(n_layers - 1/2) dx``. Either way each layer stands for a strip of width dx and the
+    lattice for what lies beyond, so that the volumes tile the fluid on average, and where the
+    lattice is parallel to a wall on a lattice line the layers continue it. Returns the cloud
+    (layer volumes exact, half of it on the wall; lattice volumes dx^2) and the mask of its
+    blend band (the particles within one layer spacing of the junction), whose volumes
+    :func:`blend_volumes` replaces."""
+    first = 0.0 if on_wall else 0.5
+    junction = (n_layers - 0.5 + first) * dx
     x, y = regular_lattice(domain, dx)
-    far = geometry.distance_to_solid(x, y) >= n_layers * dx
+    far = geometry.distance_to_solid(x, y) >= junction
     clouds = [Cloud(x[far], y[far], np.full(int(far.sum()), dx * dx), np.full(int(far.sum()), -1))]
-    depths = (np.arange(n_layers) + 0.5) * dx
+    depths = (np.arange(n_layers) + first) * dx
     for i, ob in enumerate(geometry.obstacles):
         layer = _layers(ob.shape, domain, dx, depths, i)
         # a layer of one obstacle inside another, or too near another's wall, is dropped
-        d = geometry.distance_to_solid(layer.x, layer.y)
-        clouds.append(layer.take(d >= 0.5 * dx - 1e-9 * dx))
+        others = [o for j, o in enumerate(geometry.obstacles) if j != i]
+        d = (np.min([o.shape.signed_distance(layer.x, layer.y) for o in others], axis=0)
+             if others else np.full(layer.x.size, np.inf))
+        keep = d >= 0.5 * dx - 1e-9 * dx
+        if on_wall:  # the wall's own layer stands for the half strip on the fluid side
+            wall = np.abs(ob.shape.signed_distance(layer.x, layer.y)) <= 1e-9 * dx
+            layer = Cloud(layer.x, layer.y, np.where(wall, 0.5, 1.0) * layer.vol, layer.shape_of)
+        clouds.append(layer.take(keep))
     cloud = Cloud.join(*clouds)
     d = geometry.distance_to_solid(cloud.x, cloud.y)
-    band = np.abs(d - n_layers * dx) <= 1.0 * dx + 1e-9 * dx
+    band = np.abs(d - junction) <= 1.0 * dx + 1e-9 * dx
     return cloud, band
 
 

@@ -316,6 +316,41 @@ def test_mirror_ghosts_are_exact_images():
     assert cKDTree(G).query(G, k=2)[0][:, 1].min() > 0.025
 
 
+@pytest.mark.parametrize("theta, layout", [(30.0, "fitted"), (45.0, "perturbed")])
+def test_oblique_wall_meeting_a_truncated_edge_grows_nothing(theta, layout):
+    """Where an oblique wall meets a mirror edge the two images close into no layout of the
+    symmetric problem, and on a 3.2 m patch one step's largest amplification is 1 + 4e-4
+    (45, 10 %) to 1 + 7e-3 (30, fitted) without the corner sponge (measured); with it, 1 to
+    round-off."""
+    pb = WallPulse(half_width=1.6, theta=theta, d=0.6, b=0.15)
+    m = RBFFD(pb, resolve_discretisation(pb, dx=0.1, cfl=0.9, layout=layout, delta=0.1,
+                                         seed=0))
+    assert m._sponge.size > 0
+    growth = np.max(np.abs(np.linalg.eigvals(step_matrix(m)))) - 1
+    assert growth < 1e-12, growth
+
+
+def test_nodes_without_ghosts_take_the_same_sums_without_the_mirror_map():
+    """The kernels skip the mirror map at nodes whose stencil holds no ghost: marking every
+    node as ghosted (the general path, the identity map at real entries) gives the same
+    stage and hyperviscosity to the last bit on the 30-degree wall's 10 % cloud."""
+    from methods.rbffd import ops
+    pb = WallPulse(half_width=3.0, theta=30.0, d=2.0, b=0.3)
+    m = RBFFD(pb, resolve_discretisation(pb, dx=0.1, cfl=0.9, layout="perturbed", delta=0.1,
+                                         seed=0))
+    assert 0 < m.ghosted.sum() < m.ghosted.size
+    q = np.random.default_rng(3).standard_normal(m.q.shape)
+    outs = []
+    for flags in (m.ghosted, np.ones_like(m.ghosted)):
+        acc, out, hv = np.zeros_like(q), np.zeros_like(q), np.zeros_like(q)
+        ops.rk4_stage(q, m.idx, m.wx, m.wy, m.mirror, flags, m.R, m.c, q, acc, out, 0.1, 0.2,
+                      True)
+        ops.hyperviscosity(q, m.idx, m.wh, m.mirror, flags, m.R, 0.3, m.m, hv)
+        outs.append((acc, out, hv))
+    for a, b in zip(*outs):
+        assert np.array_equal(a, b)
+
+
 def test_plane_wave_from_its_driven_nodes_converges_at_order_4(order):
     """The published plane wave [E20] driven from x <= 0 (the driven nodes set from the exact
     solution at every RK4 stage's time, also before the hyperviscosity; a relaxation band

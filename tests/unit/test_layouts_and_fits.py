@@ -49,3 +49,47 @@ def test_loglog_slope_of_power_laws():
     y2 = y.copy()
     y2[1] *= 2.0
     assert loglog_slope(x, y2) == pytest.approx(2.1, abs=1e-12)
+
+
+def _wall_geometry(theta: float, d: float = 3.0):
+    from problems.geometry import Geometry, HalfPlane, Obstacle
+    n = np.array([np.cos(np.radians(theta)), np.sin(np.radians(theta))])
+    return Geometry(obstacles=(Obstacle(HalfPlane(point=tuple(d * n), normal=tuple(-n))),))
+
+
+def test_on_wall_fitted_layout_continues_a_lattice_parallel_to_its_wall():
+    """With its first layer on the wall, the body-fitted layout beside a wall that lies on a
+    lattice line is the cut lattice with the wall's points kept: no junction at all."""
+    from methods.sph.wall_layouts import cut_lattice, fitted
+    dom, geo, dx = Domain(-4.0, 4.0, -4.0, 4.0), _wall_geometry(0.0), 0.1
+    c, _ = fitted(dom, geo, dx, 5, on_wall=True)
+    x, y, on = cut_lattice(dom, geo, dx, keep_boundary=True)
+    key = lambda a, b: set(zip(np.round(a / dx).astype(int), np.round(b / dx).astype(int)))  # noqa: E731
+    assert key(c.x, c.y) == key(x, y)
+    assert np.allclose(np.hypot(c.x - np.round(c.x / dx) * dx, c.y - np.round(c.y / dx) * dx),
+                       0, atol=1e-9)
+    assert on.sum() == np.sum(np.abs(c.x - 3.0) < 1e-9)
+
+
+@pytest.mark.parametrize("theta", [15.0, 30.0, 45.0])
+@pytest.mark.parametrize("on_wall", [False, True])
+def test_fitted_layout_keeps_half_a_spacing_and_tiles_the_fluid(theta, on_wall):
+    """Nodes at least dx/2 apart (the layers are dx apart, and the lattice starts dx/2
+    beyond the last one), and the volumes sum to the fluid's area: the layers stand for strips
+    of width dx (half of one on the wall) and the lattice tiles what lies beyond, so the sum
+    misses or doubles at most a strip of dx/2 along the junction, on average nothing."""
+    from scipy.spatial import cKDTree
+
+    from methods.sph.wall_layouts import fitted
+    dom, geo, dx = Domain(-4.0, 4.0, -4.0, 4.0), _wall_geometry(theta, 1.0), 0.1
+    c, _ = fitted(dom, geo, dx, 5, on_wall=on_wall)
+    P = np.column_stack([c.x, c.y])
+    assert cKDTree(P).query(P, k=2)[0][:, 1].min() >= 0.5 * dx - 1e-9
+    assert geo.distance_to_solid(c.x, c.y).min() >= (-1e-9 if on_wall else 0.5 * dx - 1e-9)
+    # the fluid's area in the box the lattice's cells cover, [-4.05, 4.05]^2
+    half = 4.0 + 0.5 * dx
+    g = (np.arange(4000) + 0.5) / 4000 * 2 * half - half
+    X, Y = np.meshgrid(g, g)
+    area = (2 * half) ** 2 * np.mean(geo.distance_to_solid(X.ravel(), Y.ravel()) > 0)
+    length = 2 * half / max(abs(np.cos(np.radians(theta))), abs(np.sin(np.radians(theta))))
+    assert abs(c.vol.sum() - area) < 0.5 * dx * length, (c.vol.sum(), area)
