@@ -467,7 +467,7 @@ TRACEABLE = [
      ["0.015"], (1,)),
     (RESULTS, "(R^2 0.949). At fixed h/dx the", "`dispersion/plane_wave_prediction.csv`)",
      ["dispersion/plane_wave_prediction.csv"], [], (1,)),
-    (RESULTS, "| target | measured | met? |", "| sph 1.06, csph 1.02, fdtd 0.956, rbffd 1.01 | yes |",
+    (RESULTS, "| target | measured | met? |", "| sph 0.997, csph 0.960, fdtd 1.00, rbffd 1.11 | no (rbffd) |",
      ["bench/bench.json"], ["1.44", "2000", "0.9", "1.1", "250", "0.85", "1.5"], (1, 1e-9)),
     (RESULTS, "| lever | regular | 10 % perturbed |", "| 296 M | 278 M |",
      ["bench/levers.json"], [], (1e-6,)),
