@@ -225,16 +225,18 @@ def rbffd_stage(n_points: float = 2.5e5, n: int = 37,
     mirror = np.zeros(idx.shape, np.int8)
     R = np.eye(2).reshape(1, 4)
     N = X.size
-    ghosted = np.zeros(N, np.uint8)  # the bulk of a layout: no ghost in the stencil
+    flags = np.zeros(N, np.uint8)  # the bulk of a layout: no image, no wall in the stencil
+    ptr, col, cwx = np.zeros(N + 1, np.int64), np.zeros(0, np.uint32), np.zeros(0)
     q = rng.standard_normal((N, 3)) * 1e-3
     c = np.ones((N, 3))
     q0, acc, out = (np.zeros((N, 3)) for _ in range(3))
 
     def run():
-        rbffd_ops.rk4_stage(q, idx, wx, wy, mirror, ghosted, R, c, q0, acc, out, 0.1, 0.1, False)
+        rbffd_ops.rk4_stage(q, idx, wx, wy, mirror, flags, ptr, col, cwx, cwx, R, c, q0, acc, out,
+                            0.1, 0.1, False)
 
     def run_hv():
-        rbffd_ops.hyperviscosity(q, idx, wx, mirror, ghosted, R, 1e-3, c, out)
+        rbffd_ops.hyperviscosity(q, idx, wx, mirror, flags, R, 1e-3, c, out)
     f = run_hv if hyperviscosity else run
     f()
     return Workload("rbffd_hyperviscosity" if hyperviscosity else "rbffd_stage", f, float(N),

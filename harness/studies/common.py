@@ -212,14 +212,24 @@ def dash(delta: float) -> str:
     return {0.0: "-", 0.05: "--", 0.10: ":"}.get(delta, "-.")
 
 
-def runs_problem(method: str, problem) -> bool:
-    """Whether the method runs the problem at its default discretisation (the method's check
-    refuses what it cannot do, e.g. material regions beside walls)."""
+def runs_problem(method: str, problem, **options) -> bool:
+    """Whether the method runs the problem at its default discretisation with ``options``
+    (the method's check refuses what it cannot do, e.g. material regions beside walls, or
+    mirror images of a curved wall)."""
+    cls = get_method(method)
     try:
-        get_method(method).check(problem, resolve_discretisation(problem))
+        cls.check(problem, resolve_discretisation(problem, method=cls, **options))
     except ValueError:
         return False
     return True
+
+
+def own_cfl(method: str, fallback: float) -> dict:
+    """A case's Courant number: none where the method declares its own (``default_cfl``,
+    e.g. rbffd's fraction of its measured limit), else ``fallback``."""
+    from methods.base import Method
+    own = getattr(get_method(method), "default_cfl").__func__ is not Method.default_cfl.__func__
+    return {} if own else {"cfl": fallback}
 
 
 def media_choices(method: str) -> tuple[str | None, tuple]:

@@ -24,8 +24,8 @@ from ..output import style
 from ..output.tables import fmt_e, layout_label, markdown, write_table
 from ..study.spec import CaseSpec, Study, StudyData
 from .common import (by_scheme, cost_cell, dash, draw_scored, form_levels, forms_of,
-                     line_styles, media_choices, runs_problem, seconds_to_reach, solver_seconds,
-                     wall_label, wall_layouts)
+                     line_styles, media_choices, own_cfl, runs_problem, seconds_to_reach,
+                     solver_seconds, wall_label, wall_layouts)
 
 LEVELS = {"particle": (0.1, 0.05, 0.025), "grid": (0.1, 0.05, 0.025, 0.0125, 0.00625)}
 FIGURE_DX = 0.05  # D/20: the workshop figure and the maps
@@ -61,16 +61,26 @@ class Setup:
     check_cfl: float | None = CHECK_CFL
     #: labels with these words draw dashed in the probe figure
     dashed: tuple = ("mirror", "staircase")
+    #: option sets run beside each method's own forms: rbffd's degree 2 shows what its
+    #: order buys at a curved wall
+    extra_forms: dict = field(default_factory=lambda: {"rbffd": ({"degree": 2},)})
 
     def choices(self, method: str) -> tuple[str | None, tuple] | None:
         """The method's option and the choices the study iterates, None if it has no place in
         the study (its check refuses the problem): beside walls its ``wall_option``; across
         media its ``media_option``, or one run without an option if it runs the problem's
         media all the same (FDTD's per-cell media)."""
-        if not runs_problem(method, get_problem(self.problem)):
-            return None  # e.g. straight walls only (rbffd's mirror ghosts) beside a cylinder
+        problem = get_problem(self.problem)
         if self.option == "wall_option":
-            return getattr(get_method(method), "wall_option", None)
+            choice = getattr(get_method(method), "wall_option", None)
+            if choice is None:
+                return None
+            # the treatments the method's check accepts here (not rbffd's mirror images of a
+            # curved wall)
+            ok = tuple(t for t in choice[1] if runs_problem(method, problem, **{choice[0]: t}))
+            return (choice[0], ok) if ok else None
+        if not runs_problem(method, problem):
+            return None  # e.g. material regions beside walls
         return media_choices(method)
 
     def layouts(self, method: str, seeds, deltas) -> list[tuple[str, float, int]]:
@@ -112,7 +122,8 @@ def cases(quick: bool, methods: tuple[str, ...], setup: Setup = RIGID) -> list[C
         if choices is None:
             continue  # a method without walls (media) has no place in this study
         option, treatments = choices
-        for form in forms_of(m, published=False):
+        for form in forms_of(m, published=False) + [dict(f) for f in
+                                                    setup.extra_forms.get(m, ())]:
             levels = form_levels(m, form, q["levels"][cls.family])
             for tr in treatments:
                 opt = {option: tr, **form} if option else dict(form)
@@ -122,7 +133,7 @@ def cases(quick: bool, methods: tuple[str, ...], setup: Setup = RIGID) -> list[C
                         keep = dx == q["figure_dx"] and lay != "perturbed" and not form
                         out.append(CaseSpec(setup.problem, m, {"dx": dx, "layout": lay,
                                                                "delta": d, "seed": s, **opt,
-                                                               "cfl": CFL[cls.family]},
+                                                               **own_cfl(m, CFL[cls.family])},
                                             times=every if keep else every[-1:],
                                             tags={"treatment": tr, "block": "dx"},
                                             capture="pressure_grid" if keep else ""))

@@ -6,8 +6,10 @@ unsigned gather), the source node of each entry, with the weights of ``d/dx`` an
 ``wx``, ``wy``. Mirror ghosts are not stored: an entry that stands for a ghost points at its
 source node, and ``mirror`` (int8) indexes the table ``R`` (M, 4) of the 2 x 2 maps (row-major)
 that give the ghost's velocity from its source's, ``I - 2 n n^T`` for a wall of normal n (0:
-the identity, a real node); ``ghosted`` (N, uint8) marks the nodes whose stencil holds a ghost,
-so that the others, nearly all of them, neither read ``mirror`` nor branch on it. Per node, ``c`` scales the three rates (0 where a field is held:
+the identity, a real node). ``flags`` (N, uint8) marks with bit 1 the nodes whose stencil holds
+a mirror image, so that the others, nearly all of them, neither read ``mirror`` nor branch on
+it, and with bit 2 those whose pressure gradient has a correction: ``ptr``, ``col``, ``cx``,
+``cy`` in CSR, the folded pressure ghosts of a wall's nodes [E72]. Per node, ``c`` scales the three rates (0 where a field is held:
 the normal velocity of a node on a wall along an axis, the fields of driven nodes).
 """
 from __future__ import annotations
@@ -49,13 +51,20 @@ def _gradient_divergence(q, idx, wx, wy, mirror, R, i, ghosted):
 
 
 @njit(cache=True, parallel=True, fastmath=False)
-def rk4_stage(q, idx, wx, wy, mirror, ghosted, R, c, q0, acc, out, a, b, first):
+def rk4_stage(q, idx, wx, wy, mirror, flags, ptr, col, cx, cy, R, c, q0, acc, out, a, b,
+              first):
     """One RK4 stage at every node i from the stage state ``q`` (N, 3: p', u, v, one row a
     node so that a neighbour's three values are one gather): ``k = f(q)`` [E68], then
     ``acc += a k`` (``acc = q0 + a k`` on the first stage) and ``out = q0 + b k`` (the next
     stage's state). ``c`` (N, 3): the rates' scales ``-rho0 c0^2``, ``-1/rho0``, ``-1/rho0``."""
     for i in prange(idx.shape[0]):
-        gx, gy, gp = _gradient_divergence(q, idx, wx, wy, mirror, R, i, ghosted[i])
+        f = flags[i]
+        gx, gy, gp = _gradient_divergence(q, idx, wx, wy, mirror, R, i, f & 1)
+        if f & 2:
+            for e in range(ptr[i], ptr[i + 1]):
+                pj = q[col[e], 0]
+                gx += cx[e] * pj
+                gy += cy[e] * pj
         k0, k1, k2 = c[i, 0] * gp, c[i, 1] * gx, c[i, 2] * gy
         if first:
             acc[i, 0] = q0[i, 0] + a * k0
@@ -71,7 +80,7 @@ def rk4_stage(q, idx, wx, wy, mirror, ghosted, R, c, q0, acc, out, a, b, first):
 
 
 @njit(cache=True, parallel=True, fastmath=False)
-def hyperviscosity(q, idx, wh, mirror, ghosted, R, coef, m, out):
+def hyperviscosity(q, idx, wh, mirror, flags, R, coef, m, out):
     """``out = q + coef m Lap^k q`` for each field [E70]; ``m`` (N, 3, 0 or 1) holds the
     fields a boundary sets."""
     n_nodes, n = idx.shape
@@ -79,7 +88,7 @@ def hyperviscosity(q, idx, wh, mirror, ghosted, R, coef, m, out):
         hp = 0.0
         hu = 0.0
         hv = 0.0
-        if ghosted[i]:
+        if flags[i] & 1:
             for s in range(n):
                 j = idx[i, s]
                 uj, vj = _velocity(q, j, mirror[i, s], R)

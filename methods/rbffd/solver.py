@@ -14,22 +14,24 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from problems.base import Problem
-from problems.geometry import HalfPlane
+from problems.geometry import Disc, HalfPlane
 
 from ..base import Discretisation, Fields, Method, Samples
 from ..layouts import perturb, regular_lattice
 from ..options import MethodOptions, option
 from ..sph.solver import ParticleBoundary
-from ..sph.wall_layouts import cut_lattice, fitted, perturb_in_fluid
+from ..sph.wall_layouts import add_wall_nodes, cut_lattice, fitted, perturb_in_fluid
 from . import ops
-from .weights import n_monomials, stencil_weights
+from .closure import GradientCorrection, pressure_ghost_correction
+from .weights import interpolation_weights, n_monomials, stencil_weights
 
 #: the largest Courant number at which one step's amplification stays within 1e-8 of 1 on
 #: 25 x 25 patches (regular and 25 % perturbed, seed 0; docs/rbffd.md), rounded down, for the
 #: default stencil, spline and hyperviscosity of each degree
 MEASURED_LIMIT = {2: 1.39, 4: 1.12, 6: 0.94}
-#: rbffd's rigid-wall treatments (the wall study's treatments)
-WALLS = ("mirror",)
+#: rbffd's rigid-wall treatments (the studies' treatments): mirror images across straight
+#: walls, or wall nodes with pressure ghosts [E72] on walls of any shape
+WALLS = ("mirror", "ghost")
 #: a study's case of rbffd that gives no Courant number runs at this fraction of the limit
 DEFAULT_CFL_FRACTION = 0.8
 #: radius, in stencil radii, of the sponge (peak rate RELAX_RATE) where an oblique wall meets
@@ -57,9 +59,10 @@ class RBFFDOptions(MethodOptions):
                       type=int)
     hyperviscosity: str = option("on", "rbffd hyperviscosity once per step [E70]: on or off",
                                  choices=("on", "off"))
-    rbffd_wall: str = option("mirror", "rbffd rigid walls: mirror (ghost images of the nodes "
-                             "across each straight wall, p even, normal velocity odd)",
-                             choices=WALLS)
+    rbffd_wall: str = option("mirror", "rbffd rigid walls: mirror (images of the nodes across "
+                             "each straight wall, p even, normal velocity odd) or ghost (nodes "
+                             "on the wall, one pressure ghost each eliminated by dp/dn = 0; "
+                             "straight and curved walls)", choices=WALLS)
 
     def validate(self) -> None:
         super().validate()
@@ -92,18 +95,30 @@ class RBFFD(Method):
     check_every = 20
 
     @classmethod
+    def scheme_label(cls, options: dict) -> str:
+        """``rbffd`` (degree 4), ``rbffd-d2``, ``rbffd-d6``."""
+        degree = int(options.get("degree") or 4)
+        return cls.name if degree == 4 else f"{cls.name}-d{degree}"
+
+    @classmethod
     def check(cls, problem: Problem, disc: Discretisation) -> None:
         super().check(problem, disc)
         geo = problem.geometry
-        curved = [type(o.shape).__name__ for o in geo.obstacles
-                  if not isinstance(o.shape, HalfPlane)]
-        if curved or geo.regions:
-            raise ValueError(
-                f"method {cls.name!r} supports straight rigid walls only (mirror ghosts, exact "
-                f"for a plane); problem {problem.name!r} has "
-                + ("curved walls (" + ", ".join(curved) + "): their mirror images are not "
-                   "exact at fourth order" if curved else "material regions")
-                + "; use fdtd, fdtd4, sph or csph")
+        if geo.regions:
+            raise ValueError(f"method {cls.name!r} has no material interfaces; problem "
+                             f"{problem.name!r} has material regions: use fdtd, fdtd4, sph or "
+                             "csph")
+        other = [type(o.shape).__name__ for o in geo.obstacles
+                 if not isinstance(o.shape, (HalfPlane, Disc))]
+        if other:
+            raise ValueError(f"method {cls.name!r} realises walls of half-planes and discs; "
+                             f"problem {problem.name!r} has {', '.join(other)}")
+        curved = [o for o in geo.obstacles if not isinstance(o.shape, HalfPlane)]
+        wall = dict(disc.options).get("rbffd_wall", "mirror")
+        if curved and wall == "mirror":
+            raise ValueError(f"problem {problem.name!r} has curved walls: their mirror images "
+                             "are not exact at fourth order (a tangent's image); use "
+                             "--rbffd-wall ghost")
         if disc.layout == "fitted" and not geo.obstacles:
             raise ValueError(f"the fitted layout follows walls; problem {problem.name!r} has "
                              "none (use regular or perturbed)")
@@ -115,6 +130,8 @@ class RBFFD(Method):
         geo = pb.geometry
         tol = 1e-9 * d.dx
         on = None  # lattice points kept on a wall (their own mirror images)
+        # wall nodes with pressure ghosts [E72]: every wall; mirror images: straight walls
+        ghosts = self.opts.rbffd_wall == "ghost" and bool(geo.obstacles)
         if not geo.obstacles:
             x, y = regular_lattice(dom, d.dx)
         elif d.layout == "fitted":
@@ -125,7 +142,7 @@ class RBFFD(Method):
             x, y, on = cut_lattice(dom, geo, d.dx, keep_boundary=True)
         if d.layout != "fitted" or not geo.obstacles:
             vol = np.full(x.size, d.dx**2)
-        mirrors = self.mirrors = _mirrors(dom, geo, d.dx)
+        mirrors = self.mirrors = _mirrors(dom, geo, d.dx, walls=not ghosts)
         inside = np.all([(x - p[0]) * nrm[0] + (y - p[1]) * nrm[1] >= -tol
                          for p, nrm in mirrors[:4]], axis=0)  # a fitted layer's ends
         x, y, vol = x[inside], y[inside], vol[inside]
@@ -149,6 +166,12 @@ class RBFFD(Method):
                     y = np.where(line, y0, y)
                 else:
                     x, y = np.where(line, x - s1 * nrm[0], x), np.where(line, y - s1 * nrm[1], y)
+        if ghosts and d.layout != "fitted":  # the cut lattice with nodes on its walls
+            x, y, vol, _ = add_wall_nodes(dom, geo, d.dx, x, y, vol, curved_only=False)
+            keep = np.all([(x - p[0]) * nrm[0] + (y - p[1]) * nrm[1] >= -tol
+                           for p, nrm in mirrors[:4]], axis=0)
+            x, y, vol = x[keep], y[keep], vol[keep]
+            self.bnd = ParticleBoundary(pb, x, y, d.dx)
         # nodes on a mirror line along an axis hold their normal velocity at 0 (an oblique
         # line's nodes see a mirror-symmetric stencil, whose normal rate vanishes)
         on_x, on_y = np.zeros(x.size, bool), np.zeros(x.size, bool)
@@ -181,7 +204,7 @@ class RBFFD(Method):
             self._relax_w = (1.0 - np.exp(-sigma * d.dt))[:, None]
         # a sponge where an oblique wall meets a truncated edge (docs/rbffd.md, Edges)
         rad = CORNER_SPONGE * math.sqrt(n / math.pi) * d.dx
-        dist = _oblique_corner_distance(mirrors, x, y)
+        dist = _oblique_corner_distance(mirrors[:4], _walls(geo), x, y)
         self._sponge = np.flatnonzero(dist < rad)
         sigma = RELAX_RATE * med.c0 / d.dx * (1 - dist[self._sponge] / rad) ** 2
         self._sponge_keep = np.exp(-sigma * d.dt)
@@ -195,8 +218,23 @@ class RBFFD(Method):
         g = np.where(ghost, st - N, 0)
         self.idx = np.where(ghost, src[g], st).astype(np.uint32)
         self.mirror = np.where(ghost, mk[g], 0).astype(np.int8)
-        self.ghosted = (self.mirror != 0).any(axis=1).astype(np.uint8)
         self.wx, self.wy = wx, wy
+        self.wall = np.zeros(0, np.int64)
+        self.corr = GradientCorrection.none(N)
+        if ghosts:
+            sd = np.array([o.shape.signed_distance(x, y) for o in geo.obstacles])
+            self.wall = np.flatnonzero(np.abs(sd).min(axis=0) <= tol)
+            near = np.argmin(np.abs(sd[:, self.wall]), axis=0)
+            normal = np.zeros((self.wall.size, 2))
+            for i, o in enumerate(geo.obstacles):
+                sel = near == i
+                nx_, ny_ = o.shape.outward_normal(x[self.wall[sel]], y[self.wall[sel]])
+                normal[sel] = np.column_stack([nx_, ny_])
+            self.normal = normal
+            self.corr, self.pressure_ghosts = pressure_ghost_correction(
+                X, Y, N, src, st, wx, wy, self.wall, normal, d.dx, self.opts.degree, m)
+        self.flags = ((self.mirror != 0).any(axis=1).astype(np.uint8)
+                      | (2 * np.isin(np.arange(N), self.corr.rows)).astype(np.uint8))
         K, ir = med.rho0 * med.c0**2, 1.0 / med.rho0
         # the rates' scales; the normal velocity of a wall node stays 0
         self.c = np.column_stack([np.full(N, -K), np.where(on_x, 0.0, -ir),
@@ -205,6 +243,7 @@ class RBFFD(Method):
         if self.hv:
             self.wh = _hyperviscosity_weights(X, Y, st, d.dx, k)
             self.m = np.column_stack([np.ones(N), (~on_x) * 1.0, (~on_y) * 1.0]) * ~held[:, None]
+            self.m[self.wall, 1:] = 0.0  # Lap^k of u is not tangential: u . n stays 0
             # (-1)^(k+1) gamma c0 dx^(2k-1) Lap^k is dissipative; applied once per step
             self.hv_coef = (-1.0) ** (k + 1) * gamma * med.c0 * d.dx ** (2 * k - 1) * d.dt
         e = pb.exact(x, y, 0.0)
@@ -212,7 +251,7 @@ class RBFFD(Method):
         self.acc, self.sa, self.sb = (np.zeros((N, 3)) for _ in range(3))
         self.info = {"n_points": int(N), "n_ghosts": int(gx.size), "stencil": int(n),
                      "phs": int(m), "degree": int(self.opts.degree),
-                     "n_driven": int(self._driven.size)}
+                     "n_driven": int(self._driven.size), "n_wall_nodes": int(self.wall.size)}
         if geo.obstacles:
             self._energy0 = self.energy()
 
@@ -304,7 +343,9 @@ class RBFFD(Method):
 
     def _advance(self, nsteps: int) -> None:
         dt = self.disc.dt
-        w = (self.idx, self.wx, self.wy, self.mirror, self.ghosted, self.R, self.c)
+        cr = self.corr
+        w = (self.idx, self.wx, self.wy, self.mirror, self.flags, cr.ptr, cr.col, cr.cx, cr.cy,
+             self.R, self.c)
         q, acc, sa, sb = self.q, self.acc, self.sa, self.sb
         bc = self._impose if self._driven.size else lambda a, t: None
         for _ in range(nsteps):
@@ -318,7 +359,7 @@ class RBFFD(Method):
             ops.rk4_stage(sa, *w, q, acc, sb, dt / 6, 0.0, False)
             bc(acc, t + dt)  # before the hyperviscosity, which must see one time level
             if self.hv:
-                ops.hyperviscosity(acc, self.idx, self.wh, self.mirror, self.ghosted, self.R,
+                ops.hyperviscosity(acc, self.idx, self.wh, self.mirror, self.flags, self.R,
                                   self.hv_coef,
                                   self.m, q)
             else:
@@ -341,6 +382,20 @@ class RBFFD(Method):
         r = self._relax
         e = self.problem.exact(self.x[r], self.y[r], t)
         self.q[r] += self._relax_w * (np.column_stack([e.p, e.u, e.v]) - self.q[r])
+
+    def probe(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """p' at (x, y) by the RBF-FD interpolant of the nearest stencil of nodes (weights
+        built on the first call for a set of points)."""
+        key = (np.asarray(x, float).tobytes(), np.asarray(y, float).tobytes())
+        if getattr(self, "_probe_key", None) != key:
+            n, m = self.idx.shape[1], self.opts.resolved()[1]
+            _, st = cKDTree(np.column_stack([self.x, self.y])).query(np.column_stack([x, y]), k=n)
+            self._probe_st = np.atleast_2d(st)
+            self._probe_w = interpolation_weights(self.x, self.y, self._probe_st,
+                                                  np.atleast_1d(x), np.atleast_1d(y),
+                                                  self.disc.dx, self.opts.degree, m)
+            self._probe_key = key
+        return np.sum(self._probe_w * self.q[self._probe_st, 0], axis=1)
 
     def _max_pressure(self) -> float:
         return float(np.max(np.abs(self.p)))
@@ -388,7 +443,13 @@ def _lattice_stencil(degree: int, n: int, m: int) -> tuple[np.ndarray, np.ndarra
     return wx[0], wy[0], np.column_stack([X[st[0]], Y[st[0]]])
 
 
-def _mirrors(dom, geometry, dx: float) -> list[tuple[np.ndarray, np.ndarray]]:
+def _walls(geometry) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Each half-plane obstacle's wall as (point, unit normal into the fluid)."""
+    return [(np.array(ob.shape.point), np.array(ob.shape.normal)) for ob in geometry.obstacles
+            if isinstance(ob.shape, HalfPlane)]
+
+
+def _mirrors(dom, geometry, dx: float, walls: bool = True) -> list[tuple[np.ndarray, np.ndarray]]:
     """The mirror lines as (point, unit normal into the fluid): the four truncated edges, then
     each half-plane obstacle's wall. A truncated edge is put through the outermost lattice
     row, not the domain's edge: a gap of nearly dx between the two would leave a hole of
@@ -400,18 +461,17 @@ def _mirrors(dom, geometry, dx: float) -> list[tuple[np.ndarray, np.ndarray]]:
            (np.array([xs[-1], 0.0]), np.array([-1.0, 0.0])),
            (np.array([0.0, ys[0]]), np.array([0.0, 1.0])),
            (np.array([0.0, ys[-1]]), np.array([0.0, -1.0]))]
-    out += [(np.array(ob.shape.point), np.array(ob.shape.normal)) for ob in geometry.obstacles]
-    return out
+    return out + (_walls(geometry) if walls else [])
 
 
-def _oblique_corner_distance(mirrors, x, y) -> np.ndarray:
-    """Distance of each node to the nearest point where a wall's mirror line meets a truncated
-    edge's at an angle other than 90 degrees (+inf if there is none): there the two images do
-    not close into a layout of the symmetric problem (the wedge is no pi/k), and the folded
-    operator has growing modes (docs/rbffd.md, Edges)."""
+def _oblique_corner_distance(edges, walls, x, y) -> np.ndarray:
+    """Distance of each node to the nearest point where a straight wall meets a truncated
+    edge's mirror line at an angle other than 90 degrees (+inf if there is none): there the
+    edge's images do not close into a layout of the symmetric problem (the wedge is no pi/k),
+    and the folded operator has growing modes (docs/rbffd.md, Edges)."""
     dist = np.full(x.size, np.inf)
-    for pw, nw in mirrors[4:]:
-        for pe, ne in mirrors[:4]:
+    for pw, nw in walls:
+        for pe, ne in edges:
             c = abs(nw @ ne)
             if c < 1e-12 or c > 1 - 1e-12:
                 continue
@@ -488,6 +548,10 @@ def operator_matrices(m: RBFFD) -> tuple[np.ndarray, np.ndarray]:
         np.add.at(L, (rows, col + cols), rep(m.c[:, 0]) * (wx * ru + wy * rv))
     np.add.at(L, (N + rows, cols), rep(m.c[:, 1]) * wx)
     np.add.at(L, (2 * N + rows, cols), rep(m.c[:, 2]) * wy)
+    cr = m.corr  # the folded pressure ghosts' part of grad p
+    r = np.repeat(np.arange(N), np.diff(cr.ptr))
+    np.add.at(L, (N + r, cr.col.astype(np.int64)), m.c[r, 1] * cr.cx)
+    np.add.at(L, (2 * N + r, cr.col.astype(np.int64)), m.c[r, 2] * cr.cy)
     if m.hv:
         w = m.hv_coef * m.wh.ravel()
         np.add.at(H, (rows, cols), rep(m.m[:, 0]) * w)

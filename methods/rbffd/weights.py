@@ -113,3 +113,22 @@ def stencil_weights(x: np.ndarray, y: np.ndarray, stencils: np.ndarray, dx: floa
         raise ValueError(f"the stencil of node {int(np.argmax(bad))} cannot carry degree "
                          f"{degree}: its local system is singular (nodes on too few lines)")
     return list(out)
+
+
+def interpolation_weights(x: np.ndarray, y: np.ndarray, stencils: np.ndarray, px: np.ndarray,
+                          py: np.ndarray, dx: float, degree: int, phs: int) -> np.ndarray:
+    """Weights (P, n) that interpolate a field from the nodes ``stencils`` (P, n) to the
+    points (px, py): the same saddle-point systems with the point, not a node, as centre
+    (a handful of points: numpy, not the kernel)."""
+    exps = monomial_exponents(degree)
+    n, npoly = stencils.shape[1], len(exps)
+    out = np.empty(stencils.shape)
+    for i, st in enumerate(stencils):
+        X, Y = (x[st] - px[i]) / dx, (y[st] - py[i]) / dx
+        A = np.zeros((n + npoly, n + npoly))
+        A[:n, :n] = np.hypot(X[:, None] - X[None, :], Y[:, None] - Y[None, :]) ** phs
+        P = np.column_stack([X**a * Y**b for a, b in exps])
+        A[:n, n:], A[n:, :n] = P, P.T
+        rhs = np.concatenate([np.hypot(X, Y) ** phs, (exps.sum(axis=1) == 0) * 1.0])
+        out[i] = np.linalg.solve(A, rhs)[:n]
+    return out

@@ -332,19 +332,20 @@ def test_oblique_wall_meeting_a_truncated_edge_grows_nothing(theta, layout):
 
 def test_nodes_without_ghosts_take_the_same_sums_without_the_mirror_map():
     """The kernels skip the mirror map at nodes whose stencil holds no ghost: marking every
-    node as ghosted (the general path, the identity map at real entries) gives the same
+    node as holding an image (the general path, the identity map at real entries) gives the same
     stage and hyperviscosity to the last bit on the 30-degree wall's 10 % cloud."""
     from methods.rbffd import ops
     pb = WallPulse(half_width=3.0, theta=30.0, d=2.0, b=0.3)
     m = RBFFD(pb, resolve_discretisation(pb, dx=0.1, cfl=0.9, layout="perturbed", delta=0.1,
                                          seed=0))
-    assert 0 < m.ghosted.sum() < m.ghosted.size
+    assert 0 < m.flags.sum() < m.flags.size
     q = np.random.default_rng(3).standard_normal(m.q.shape)
     outs = []
-    for flags in (m.ghosted, np.ones_like(m.ghosted)):
+    cr = m.corr
+    for flags in (m.flags, np.ones_like(m.flags)):
         acc, out, hv = np.zeros_like(q), np.zeros_like(q), np.zeros_like(q)
-        ops.rk4_stage(q, m.idx, m.wx, m.wy, m.mirror, flags, m.R, m.c, q, acc, out, 0.1, 0.2,
-                      True)
+        ops.rk4_stage(q, m.idx, m.wx, m.wy, m.mirror, flags, cr.ptr, cr.col, cr.cx, cr.cy, m.R,
+                      m.c, q, acc, out, 0.1, 0.2, True)
         ops.hyperviscosity(q, m.idx, m.wh, m.mirror, flags, m.R, 0.3, m.m, hv)
         outs.append((acc, out, hv))
     for a, b in zip(*outs):
