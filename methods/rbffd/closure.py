@@ -4,14 +4,15 @@ Nodes on the wall carry p and u. Each wall node w has one ghost inside the solid
 ``x_w - dx n_w`` (n the unit normal into the fluid), which carries a pressure only: the
 normal derivative of p, collocated at w with w's own stencil (w, its ghost and its nearest
 nodes), is set to 0, and that equation gives the ghost's pressure as a combination of the
-stencil's nodes. Every pressure-gradient stencil that reaches a ghost is folded with it, once,
-when the weights are built, so the stepping sees only real nodes. The wall node's gradient
-uses the very stencil of its Neumann condition, so its normal component vanishes and
-``u . n`` stays 0 at the wall without being imposed. Divergences and the hyperviscosity use
-the real nodes only (a ghost has no velocity): near the wall their stencils are one-sided.
+stencil's nodes, folded into w's pressure gradient once, when the weights are built, so
+the stepping sees only real nodes. That gradient uses the very stencil of the Neumann
+condition, so its normal component vanishes and ``u . n`` stays 0 at the wall without being
+imposed. Every other stencil (gradients off the wall, divergences, the hyperviscosity) uses
+the real nodes only: beside the wall they are one-sided (docs/rbffd.md, [E72], says why the
+ghosts are not folded into them too).
 
 The folded gradient is stored as a correction to the shared stencil's weights, in CSR over
-the few nodes it touches (:func:`pressure_ghost_correction`).
+the wall nodes (:func:`pressure_ghost_correction`).
 """
 from __future__ import annotations
 
@@ -19,7 +20,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.spatial import cKDTree
 
 from .weights import stencil_weights
 
@@ -46,25 +46,22 @@ def gradient_stencils(X: np.ndarray, Y: np.ndarray, st: np.ndarray, wall: np.nda
                       normal: np.ndarray, dx: float
                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The nodes with the pressure ghosts appended (``x_w - dx n_w``, after the M = X.size
-    nodes and images) and the pressure-gradient stencils (N, n) into them: the nearest n
-    with the ghosts among the candidates, and for a wall node its own ghost with its shared
-    stencil's nearest n - 2 others (column 0 stays the centre), so that its Neumann condition
-    holds one ghost only."""
-    N, n = st.shape
+    nodes and images) and the wall nodes' gradient stencils (W, n) into them: the wall node,
+    its own ghost and its shared stencil's nearest n - 2 others (column 0 stays the centre)."""
+    n = st.shape[1]
     M = X.size
     XX = np.concatenate([X, X[wall] - dx * normal[:, 0]])
     YY = np.concatenate([Y, Y[wall] - dx * normal[:, 1]])
-    _, sp_ = cKDTree(np.column_stack([XX, YY])).query(np.column_stack([X[:N], Y[:N]]), k=n)
-    sp_ = sp_.astype(np.int64)
-    sp_[wall] = np.column_stack([st[wall, :1], M + np.arange(wall.size), st[wall, 1:n - 1]])
-    return XX, YY, sp_
+    sw = np.column_stack([st[wall, :1], M + np.arange(wall.size), st[wall, 1:n - 1]])
+    return XX, YY, sw
 
 
 def pressure_ghost_correction(X: np.ndarray, Y: np.ndarray, n_real: int, src: np.ndarray,
                               st: np.ndarray, wx: np.ndarray, wy: np.ndarray,
                               wall: np.ndarray, normal: np.ndarray, dx: float, degree: int,
                               phs: int) -> tuple[GradientCorrection, np.ndarray]:
-    """The folded pressure gradient's correction and the ghosts' positions (W, 2).
+    """The wall nodes' folded pressure gradient, as a correction to their shared stencils'
+    weights, and the ghosts' positions (W, 2).
 
     ``X, Y``: the real nodes (the first ``n_real``) and their mirror images (source nodes
     ``src``: p is even across a mirror, so an image's pressure is its source's); ``st`` (N, n)
@@ -72,47 +69,28 @@ def pressure_ghost_correction(X: np.ndarray, Y: np.ndarray, n_real: int, src: np
     ``wall`` the wall nodes and ``normal`` (W, 2) their unit normals into the fluid."""
     N, n = st.shape
     M = X.size
-    XX, YY, sp_ = gradient_stencils(X, Y, st, wall, normal, dx)
-    G = np.column_stack([XX[M:], YY[M:]])
-    rows = np.flatnonzero((sp_ >= M).any(axis=1))
-    a_x, a_y = stencil_weights(XX, YY, sp_[rows], dx, degree, phs, ("x", "y"))
-    pos = np.full(N, -1)
-    pos[rows] = np.arange(rows.size)
-    # the ghost of wall node k: p_g = sum_j e_kj p_j over its stencil's other columns
-    kw = pos[wall]
-    d = normal[:, :1] * a_x[kw] + normal[:, 1:] * a_y[kw]
-    e_val = -np.delete(d, 1, axis=1) / d[:, 1:2]
-    e_col = np.delete(sp_[wall], 1, axis=1)
-
-    def source(c: np.ndarray) -> np.ndarray:
-        return np.where(c < n_real, c, src[np.clip(c - n_real, 0, None)])
-
-    if (e_col >= M).any():
-        raise AssertionError("a wall node's Neumann stencil holds another wall node's ghost")
-    e_col = source(e_col)
-    cols = sp_[rows]
-    ghost = cols >= M
-    rr = np.broadcast_to(rows[:, None], cols.shape)
-    gi, gs = np.nonzero(ghost)  # (stencil row, column) of each ghost entry
-    k = cols[gi, gs] - M
-    m = e_col.shape[1]
-    r_list = [rr[~ghost], np.repeat(rows[gi], m)]
-    c_list = [source(cols[~ghost]), e_col[k].ravel()]
-    vx = [a_x[~ghost], (a_x[gi, gs][:, None] * e_val[k]).ravel()]
-    vy = [a_y[~ghost], (a_y[gi, gs][:, None] * e_val[k]).ravel()]
-    # less the shared stencil's own weights at those rows
-    base = st[rows]
-    r_list.append(np.broadcast_to(rows[:, None], base.shape).ravel())
-    c_list.append(source(base).ravel())
-    vx.append(-wx[rows].ravel())
-    vy.append(-wy[rows].ravel())
-    r, c = np.concatenate(r_list), np.concatenate(c_list)
-    Cx = sp.csr_matrix((np.concatenate(vx), (r, c)), shape=(N, n_real))
-    Cy = sp.csr_matrix((np.concatenate(vy), (r, c)), shape=(N, n_real))
+    XX, YY, sw = gradient_stencils(X, Y, st, wall, normal, dx)
+    a_x, a_y = stencil_weights(XX, YY, sw, dx, degree, phs, ("x", "y"))
+    # D_n p = sum_j d_j p_j + d_g p_g = 0 gives the ghost's p_g = sum_j e_j p_j
+    d = normal[:, :1] * a_x + normal[:, 1:] * a_y
+    e = -np.delete(d, 1, axis=1) / d[:, 1:2]
+    cols = np.delete(sw, 1, axis=1)
+    cols = np.where(cols < n_real, cols, src[np.clip(cols - n_real, 0, None)])
+    fx = np.delete(a_x, 1, axis=1) + a_x[:, 1:2] * e  # the ghost folded in
+    fy = np.delete(a_y, 1, axis=1) + a_y[:, 1:2] * e
+    # less the shared stencil's own weights (its images' pressure is their sources')
+    base = st[wall]
+    base = np.where(base < n_real, base, src[np.clip(base - n_real, 0, None)])
+    r = np.repeat(wall, cols.shape[1] + base.shape[1])
+    c = np.concatenate([cols, base], axis=1).ravel()
+    Cx = sp.csr_matrix((np.concatenate([fx, -wx[wall]], axis=1).ravel(), (r, c)),
+                       shape=(N, n_real))
+    Cy = sp.csr_matrix((np.concatenate([fy, -wy[wall]], axis=1).ravel(), (r, c)),
+                       shape=(N, n_real))
     Cx.sort_indices()
     Cy.sort_indices()
     if not (np.array_equal(Cx.indptr, Cy.indptr) and np.array_equal(Cx.indices, Cy.indices)):
         raise AssertionError("the two corrections' patterns differ")
     corr = GradientCorrection(Cx.indptr.astype(np.int64), Cx.indices.astype(np.uint32),
-                              Cx.data.copy(), Cy.data.copy(), rows)
-    return corr, G
+                              Cx.data.copy(), Cy.data.copy(), np.sort(wall))
+    return corr, np.column_stack([XX[M:], YY[M:]])

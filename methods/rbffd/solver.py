@@ -20,9 +20,10 @@ from ..base import Discretisation, Fields, Method, Samples
 from ..layouts import perturb, regular_lattice
 from ..options import MethodOptions, option
 from ..sph.solver import ParticleBoundary
-from ..sph.wall_layouts import add_wall_nodes, cut_lattice, fitted, perturb_in_fluid
+from ..sph.wall_layouts import cut_lattice, fitted, perturb_in_fluid
 from . import ops
 from .closure import GradientCorrection, pressure_ghost_correction
+from .layouts import add_wall_nodes
 from .weights import interpolation_weights, n_monomials, stencil_weights
 
 #: the largest Courant number at which one step's amplification stays within 1e-8 of 1 on
@@ -167,7 +168,7 @@ class RBFFD(Method):
                 else:
                     x, y = np.where(line, x - s1 * nrm[0], x), np.where(line, y - s1 * nrm[1], y)
         if ghosts and d.layout != "fitted":  # the cut lattice with nodes on its walls
-            x, y, vol, _ = add_wall_nodes(dom, geo, d.dx, x, y, vol, curved_only=False)
+            x, y, vol, _ = add_wall_nodes(dom, geo, d.dx, x, y, vol)
             keep = np.all([(x - p[0]) * nrm[0] + (y - p[1]) * nrm[1] >= -tol
                            for p, nrm in mirrors[:4]], axis=0)
             x, y, vol = x[keep], y[keep], vol[keep]

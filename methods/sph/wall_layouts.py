@@ -7,7 +7,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from problems.base import Domain
 from problems.geometry import Disc, Geometry, HalfPlane, Shape
@@ -146,37 +145,6 @@ def fitted(domain: Domain, geometry: Geometry, dx: float, n_layers: int = FITTED
     d = geometry.distance_to_solid(cloud.x, cloud.y)
     band = np.abs(d - junction) <= 1.0 * dx + 1e-9 * dx
     return cloud, band
-
-
-def add_wall_nodes(domain: Domain, geometry: Geometry, dx: float, x: np.ndarray,
-                   y: np.ndarray, vol: np.ndarray, curved_only: bool = True
-                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The points (x, y) of a cut or perturbed lattice with nodes added on each wall (arc
-    spacing closest to dx, the half strip on the fluid side as volume) and the points within
-    dx/2 of a wall node dropped, for a method whose nodes carry the wall; ``curved_only``
-    leaves half-plane walls alone. Returns x, y, vol and the mask of the wall nodes."""
-    walls = [_layers(ob.shape, domain, dx, np.zeros(1), i)
-             for i, ob in enumerate(geometry.obstacles)
-             if not (curved_only and isinstance(ob.shape, HalfPlane))]
-    on = np.zeros(x.size, bool)
-    if not walls:
-        return x, y, vol, on
-    w = Cloud.join(*walls)
-    # a wall node inside another obstacle, or within dx/2 of its wall, is dropped
-    inner = geometry.distance_to_solid(w.x, w.y) < -1e-9 * dx
-    for i, ob in enumerate(geometry.obstacles):
-        mine = w.shape_of == i
-        others = [o for j, o in enumerate(geometry.obstacles) if j != i]
-        if others and mine.any():
-            d = np.min([o.shape.signed_distance(w.x[mine], w.y[mine]) for o in others], axis=0)
-            inner[mine] |= d < 0.5 * dx - 1e-9 * dx
-    w = w.take(~inner)
-    gap = cKDTree(np.column_stack([w.x, w.y])).query(np.column_stack([x, y]),
-                                                     distance_upper_bound=0.5 * dx)[0]
-    far = gap >= 0.5 * dx
-    return (np.concatenate([x[far], w.x]), np.concatenate([y[far], w.y]),
-            np.concatenate([vol[far], 0.5 * w.vol]),
-            np.concatenate([on[far], np.ones(w.x.size, bool)]))
 
 
 def wall_layers(domain: Domain, geometry: Geometry, dx: float, depth: float,
