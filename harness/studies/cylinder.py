@@ -37,7 +37,7 @@ CFL = {"particle": 0.3, "grid": 0.5}
 CHECK_CFL = 0.1
 QUICK = dict(levels={"particle": (0.2, 0.14), "grid": (0.2, 0.14, 0.1)}, figure_dx=0.14,
              seeds=(0,), deltas=(0.10,))
-TARGETS = (1e-2, 3e-3)
+TARGETS = (1e-2, 3e-3, 1e-3)
 METRIC = "probe_rms"
 #: the exact histories' table: c0 t = 6, 6.5, ..., 10
 TABLE_TAUS = tuple(6.0 + 0.5 * k for k in range(9))
@@ -64,6 +64,9 @@ class Setup:
     #: option sets run beside each method's own forms: rbffd's degree 2 shows what its
     #: order buys at a curved wall
     extra_forms: dict = field(default_factory=lambda: {"rbffd": ({"degree": 2},)})
+    #: levels beyond the family's for a method's default form on its unperturbed layouts
+    #: (what fits the budget: rbffd at D/80, where its probe error crosses 1e-3)
+    fine: dict = field(default_factory=lambda: {"rbffd": (0.0125,)})
 
     def choices(self, method: str) -> tuple[str | None, tuple] | None:
         """The method's option and the choices the study iterates, None if it has no place in
@@ -127,8 +130,10 @@ def cases(quick: bool, methods: tuple[str, ...], setup: Setup = RIGID) -> list[C
             levels = form_levels(m, form, q["levels"][cls.family])
             for tr in treatments:
                 opt = {option: tr, **form} if option else dict(form)
-                for dx in levels:
+                for dx in levels + (() if form or quick else setup.fine.get(m, ())):
                     for lay, d, s in setup.layouts(m, q["seeds"], q["deltas"]):
+                        if dx not in levels and lay == "perturbed":
+                            continue
                         # maps and histories: each method's default form
                         keep = dx == q["figure_dx"] and lay != "perturbed" and not form
                         out.append(CaseSpec(setup.problem, m, {"dx": dx, "layout": lay,

@@ -244,7 +244,10 @@ class RBFFD(Method):
         if self.hv:
             self.wh = _hyperviscosity_weights(X, Y, st, d.dx, k)
             self.m = np.column_stack([np.ones(N), (~on_x) * 1.0, (~on_y) * 1.0]) * ~held[:, None]
-            self.m[self.wall, 1:] = 0.0  # Lap^k of u is not tangential: u . n stays 0
+            # a wall node takes no hyperviscosity: Lap^k u is not tangential, and the one-sided
+            # Lap^k stencils there are 10-13x the interior's 1-norm, which broke the explicit
+            # step at D/40 (docs/rbffd.md, [E72])
+            self.m[self.wall, :] = 0.0
             # (-1)^(k+1) gamma c0 dx^(2k-1) Lap^k is dissipative; applied once per step
             self.hv_coef = (-1.0) ** (k + 1) * gamma * med.c0 * d.dx ** (2 * k - 1) * d.dt
         e = pb.exact(x, y, 0.0)

@@ -146,17 +146,22 @@ def test_closure_gradient_converges_at_degree_minus_one(layout, degree):
     assert order >= degree - 1, order
 
 
-def test_straight_wall_closure_matches_the_mirror_images():
-    """On a wall along a lattice line the closure sees the lattice's own ghosts: a wall node's
-    Neumann stencil is mirror-symmetric, and the fourth-order wall study's field at 20 ms is
-    within 5 % of the mirror images' error (the two closures are both exact for a plane)."""
-    out = {}
-    for wall in ("mirror", "ghost"):
-        pb = WallPulse(half_width=4.0, theta=0.0, d=1.2, b=0.3)
-        m = RBFFD(pb, resolve_discretisation(pb, dx=0.1, cfl=0.9, rbffd_wall=wall))
-        from harness.analysis.norms import error_norms
-        out[wall] = error_norms(pb, m.advance_to(0.006))["eps_pre"]
-    assert abs(out["ghost"] / out["mirror"] - 1) < 0.05, out
+def test_straight_wall_closure_keeps_the_order(order):
+    """The closure on the 30-degree wall [E30] (wall nodes and pressure ghosts instead of the
+    mirror images; the edges stay mirrors): eps_pre at 0.01 s falls at order >= 3.5 over dx
+    0.12, 0.09, 0.06 on the 10 % layout, as with the mirror images, and at dx 0.06 the two
+    closures are within 10 % of each other."""
+    from harness.analysis.norms import error_norms
+    from tests.accuracy.test_rbffd import WALL_DXS, _wall_eps
+
+    def eps(dx):
+        pb = WallPulse(half_width=6.0, theta=30.0)
+        m = RBFFD(pb, resolve_discretisation(pb, dx=dx, cfl=0.9, layout="perturbed",
+                                             delta=0.1, seed=0, rbffd_wall="ghost"))
+        return error_norms(pb, m.advance_to(0.01))["eps_pre"]
+    e = [eps(dx) for dx in WALL_DXS]
+    assert order(WALL_DXS, e) >= 3.5, e
+    assert abs(e[-1] / _wall_eps(0.06) - 1) < 0.1
 
 
 def test_the_closure_radiates_nothing_before_the_pulse_arrives():
