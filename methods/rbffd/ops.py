@@ -9,8 +9,9 @@ that give the ghost's velocity from its source's, ``I - 2 n n^T`` for a wall of 
 the identity, a real node). ``flags`` (N, uint8) marks with bit 1 the nodes whose stencil holds
 a mirror image, so that the others, nearly all of them, neither read ``mirror`` nor branch on
 it, and with bit 2 those whose pressure gradient has a correction: ``ptr``, ``col``, ``cx``,
-``cy`` in CSR, the folded pressure ghosts of a wall's nodes [E72]. Per node, ``c`` scales the three rates (0 where a field is held:
-the normal velocity of a node on a wall along an axis, the fields of driven nodes).
+``cy`` in CSR, the folded pressure ghosts of a wall's nodes [E72]. Per node, ``c`` scales the
+three rates (0 where a field is held: the normal velocity of a node on a wall along an axis,
+the fields of driven nodes).
 """
 from __future__ import annotations
 

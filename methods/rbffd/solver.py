@@ -45,9 +45,9 @@ RELAX, RELAX_RATE = 4.0, 0.5
 #: r^(2k+3): then its symbol on the lattice is sign-definite (docs/rbffd.md)
 DEFAULTS = {2: (21, 3, 2, 4e-3), 4: (37, 5, 3, 5e-4), 6: (61, 7, 3, 1e-5)}
 #: a hyperviscosity stencil is ill-posed when its weights' 1-norm exceeds this many times the
-#: median stencil's: well-posed ones stay within 3x on 25 % layouts and beside oblique walls,
-#: the near-singular ones at off-lattice edges are 1e3 to 1e13 times it
-HV_ILL = 10.0
+#: median stencil's: well-posed ones stay within 3x on 25 % layouts and beside oblique walls;
+#: one-sided ones beside a curved wall reach 3-10x and make the step grow (docs/rbffd.md)
+HV_ILL = 3.0
 
 
 @dataclass(frozen=True)
