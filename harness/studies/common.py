@@ -161,19 +161,33 @@ def scheme_of(row: dict) -> str:
     return label(opts) if label else row["method"]
 
 
-def by_scheme(rows: pd.DataFrame, families: tuple[str, ...] | None = None) -> pd.DataFrame:
+def by_scheme(rows: pd.DataFrame, families: tuple[str, ...] | None = None,
+              shown: str | None = None) -> pd.DataFrame:
     """The rows with ``method`` replaced by the scheme each ran (:func:`scheme_of`), so that
     a study's tables and figures show each form of a method as its own line; the registered
     method stays in ``method_class``. ``families``: rename only the rows of methods of these
-    families (where a study shows the other methods' forms in a column of their own)."""
+    families (where a study shows the other methods' forms in a column of their own);
+    ``shown``: the method attribute (``wall_option``, ``media_option``) naming the option a
+    study shows in a column of its own, left out of the scheme (every family renamed)."""
     out = rows.copy()
     out.insert(out.columns.get_loc("method") + 1, "method_class", out["method"])
     if not len(rows):
         return out
     recs = rows.to_dict("records")
+    if shown is not None:
+        recs = [{k: v for k, v in r.items() if k != _shown_option(r["method"], shown)}
+                for r in recs]
     out["method"] = [scheme_of(r) if families is None or _family(r["method"]) in families
                      else r["method"] for r in recs]
     return out
+
+
+def _shown_option(method: str, shown: str) -> str | None:
+    try:
+        opt = getattr(get_method(method), shown, None)
+    except ValueError:  # a record of a method no longer registered
+        return None
+    return opt[0] if opt else None
 
 
 def _family(method: str) -> str | None:

@@ -67,6 +67,9 @@ class Setup:
     #: levels beyond the family's for a method's default form on its unperturbed layouts
     #: (what fits the budget: rbffd at D/80, where its probe error crosses 1e-3)
     fine: dict = field(default_factory=lambda: {"rbffd": (0.0125,)})
+    #: the probe whose error is split at the scattered wave's arrival (None: no split; a
+    #: penetrable cylinder's transmitted wave has no such clean arrival)
+    split_probe: str | None = "A"
 
     def choices(self, method: str) -> tuple[str | None, tuple] | None:
         """The method's option and the choices the study iterates, None if it has no place in
@@ -154,7 +157,7 @@ def summarise(rows: pd.DataFrame, setup: Setup = RIGID) -> pd.DataFrame:
     """Mean (and sample std) over seeds per method x treatment x layout x dx x C x output time
     of the probe errors [E44], eps_pre, energy and wall seconds; failed seeds are counted."""
     keys = ["block", "method", "method_class", "treatment", "layout", "delta", "dx", "cfl", "t"]
-    r = by_scheme(rows, families=("grid",))  # particle forms: the treatment column
+    r = by_scheme(rows, shown=setup.option)  # the option: the treatment column
     for c in ("energy_rel", METRIC, "probe_max", "probe_rms_A", "probe_rms_B", "probe_rms_C"):
         if c not in r:
             r[c] = np.nan
@@ -193,6 +196,50 @@ def cost_to_reach(s: pd.DataFrame, targets=TARGETS) -> pd.DataFrame:
     last = s[(s.block == "dx") & (s.t == s.t.max())]
     return pd.DataFrame([dict(label=label, **seconds_to_reach(g, METRIC, targets))
                          for label, g in last.groupby("label", sort=False)])
+
+
+def scattered_split(problem, probe: str = "A") -> float:
+    """The time that splits a probe's window into the direct wave and the scattered one:
+    midway between the direct pulse's arrival ``|S - P| / c0`` and the first scattered
+    arrival, the shortest path from the source over the cylinder's wall to the probe (the
+    pulse is below 1e-6 of its peak 0.96 m from its centre, b = 0.2: nothing the wall does
+    reaches the probe before the split)."""
+    sx, (px, py) = problem.source_x, problem.probes[probe]
+    th = np.linspace(0.0, 2.0 * np.pi, 7201)
+    wx, wy = problem.radius * np.cos(th), problem.radius * np.sin(th)
+    via = np.min(np.hypot(wx - sx, wy) + np.hypot(px - wx, py - wy))
+    return 0.5 * (math.hypot(px - sx, py) + via) / problem.medium.c0
+
+
+def attribution(data: StudyData, problem, setup: Setup = RIGID, probe: str = "A"
+                ) -> pd.DataFrame:
+    """Where the probe error comes from: at one probe, the error's RMS over the part of the
+    window before the scattered wave can arrive (:func:`scattered_split`: the direct wave,
+    so the bulk's propagation alone) and over the part after it (the direct wave's tail and
+    the scattered wave: the bulk and the wall closure), each over the exact history's peak;
+    mean over seeds, from the stored histories."""
+    t_split = scattered_split(problem, probe)
+    r = by_scheme(data.rows, shown=setup.option)
+    r = r[(r.status == "done") & (r.block == "dx")]
+    r = r[r.t == r.t.max()].drop_duplicates("case")
+    out = []
+    for x in r.itertuples():
+        if not data.store.npz_path(x.case).exists():
+            continue
+        a = data.store.arrays(x.case)
+        k = list(a["probe_names"]).index(probe)
+        err = (a["probe_p"][k] - a["probe_exact"][k]) / a["probe_peak"][k]
+        before = a["probe_t"] < t_split
+        out.append(dict(label=setup.label(x), dx=x.dx, seed=x.seed,
+                        before=float(np.sqrt(np.mean(err[before] ** 2))),
+                        after=float(np.sqrt(np.mean(err[~before] ** 2))),
+                        whole=float(np.sqrt(np.mean(err**2)))))
+    if not out:
+        return pd.DataFrame(columns=["label", "dx", "before", "after", "whole", "n"])
+    d = pd.DataFrame(out)
+    return (d.groupby(["label", "dx"], sort=False)
+            .agg(before=("before", "mean"), after=("after", "mean"), whole=("whole", "mean"),
+                 n=("seed", "size")).reset_index())
 
 
 def exact_probes(problem) -> pd.DataFrame:
@@ -263,6 +310,21 @@ def report(data: StudyData, setup: Setup = RIGID) -> list[str]:
               fmt_e(x.eps_pre, 3), f"{x.wall_s:.3g}"] for x in chk.itertuples()])
             + "\nThe regular (cut / grid) case of each method at the study's Courant number and "
             f"at C {setup.check_cfl:g}.\n", f"{name}: what each method's Courant number costs")
+    at = attribution(data, problem, setup, setup.split_probe) if setup.split_probe else []
+    if len(at):
+        c0_split = scattered_split(problem, setup.split_probe) * problem.medium.c0
+        files += write_table(data.out, "attribution", at, markdown(
+            [f"method {what}, layout", "dx", f"before c0 t {c0_split:.2f}", "after", "whole",
+             "seeds"],
+            [[x.label, f"{x.dx:g}", fmt_e(x.before, 3), fmt_e(x.after, 3), fmt_e(x.whole, 3),
+              x.n] for x in at.itertuples()])
+            + f"\nWhere the error at probe {setup.split_probe} comes from: its RMS over the window's part before "
+            f"c0 t = {c0_split:.2f}, midway between the direct pulse's arrival and the first "
+            "scattered one (the direct wave only: the bulk's propagation), and over the part "
+            "after it (the direct wave's tail and the scattered wave: the bulk and the wall), "
+            "each over the exact history's peak, mean over seeds.\n",
+            f"{name}: probe {setup.split_probe}'s error before and after the scattered wave "
+            "arrives")
     files += _figures(main, data.out, name)
     files += _workshop_figure(data, problem, setup)
     files += _maps(data, problem, setup)
@@ -321,7 +383,7 @@ def scored_figures(rows: pd.DataFrame, extra: pd.DataFrame, out,
 
 def _kept(data: StudyData, dx: float, setup: Setup = RIGID) -> list[tuple[str, dict]]:
     """(label, arrays) of the stored regular and fitted cases at dx, in case order."""
-    r = by_scheme(data.rows, families=("grid",))
+    r = by_scheme(data.rows, shown=setup.option)
     keep = r[(r.status == "done") & (r.block == "dx") & np.isclose(r.dx, dx)
              & (r.layout != "perturbed")].drop_duplicates("case")
     out = []

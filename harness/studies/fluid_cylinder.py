@@ -17,7 +17,7 @@ FLUID = Setup(problem="fluid-cylinder", option="media_option", title="fluid-cyli
               what="form", exact_eqs="[E54]-[E56]",
               levels={"particle": (0.1, 0.05, 0.025), "grid": (0.1, 0.05, 0.025, 0.0125)},
               seeds=(0,), deltas=(0.10,), check_cfl=None,
-              dashed=("number-density", "divergence"))
+              dashed=("number-density", "divergence"), split_probe=None)
 
 STUDY = Study("fluid-cylinder", "the workshop pulse scattered by a penetrable cylinder: methods "
               "x momentum forms x layouts against dx, probe histories, accuracy against cost",

@@ -9,7 +9,7 @@ import pytest
 
 from harness.cli import main
 from harness.studies import STUDIES
-from harness.studies.cylinder import TABLE_TAUS
+from harness.studies.cylinder import TABLE_TAUS, scattered_split
 from problems import get_problem
 
 
@@ -28,7 +28,8 @@ def test_quick_cylinder_study_has_every_combination(quick_cylinder):
     assert len(rows) == sum(len(c.times) for c in cases) and (rows.status == "done").all()
     combos = set(zip(rows.method, rows.treatment))
     assert combos == {("sph", "dummy"), ("sph", "mirror"), ("csph", "dummy"),
-                      ("csph", "mirror"), ("fdtd", "conformal"), ("fdtd", "staircase")}
+                      ("csph", "mirror"), ("fdtd", "conformal"), ("fdtd", "staircase"),
+                      ("rbffd", "ghost")}
     assert set(rows[rows.method != "fdtd"].layout) == {"regular", "perturbed", "fitted"}
     last = rows[np.isclose(rows.t, rows.t.max())]
     # no instability to c0 t = 10; every case scored at its probes
@@ -43,10 +44,32 @@ def test_quick_cylinder_study_has_every_combination(quick_cylinder):
         g = s[(s.label == o.label) & (s.block == "dx") & np.isclose(s.t, s.t.max())].sort_values("dx")
         assert o.order_probe_rms == pytest.approx(
             np.polyfit(np.log(g.dx), np.log(g.probe_rms), 1)[0], rel=1e-9)
+    # rbffd on its wall nodes, degree 4 and 2, every layout (issue 32)
+    assert {f"{m} ghost, {lay}" for m in ("rbffd", "rbffd-d2")
+            for lay in ("regular", "fitted")} <= set(orders.label)
     for f in ("cylinder.md", "orders.md", "cost.md", "courant.md", "exact_probes.csv",
+              "attribution.md",
               "cylinder_probes.png", "cylinder_error_dx.png", "cylinder_accuracy_cost.png",
               "cylinder_maps.png"):
         assert (quick_cylinder / f).stat().st_size > 0
+
+
+def test_attribution_splits_probe_a_s_error_at_the_scattered_arrival(quick_cylinder):
+    """The error's RMS before and after the split are the two parts of its RMS over the
+    window (so they bracket it), and the whole is the summary's probe A error."""
+    at = pd.read_csv(quick_cylinder / "attribution.csv")
+    s = pd.read_csv(quick_cylinder / "cylinder.csv")
+    s = s[(s.block == "dx") & np.isclose(s.t, s.t.max())]
+    assert len(at) == len(s)
+    for x in at.itertuples():
+        ref = s[(s.label == x.label) & np.isclose(s.dx, x.dx)].probe_rms_A
+        assert x.whole == pytest.approx(float(ref.iloc[0]), rel=1e-12)
+        assert min(x.before, x.after) <= x.whole * (1 + 1e-12)
+        assert x.whole <= max(x.before, x.after) * (1 + 1e-12)
+    pb = get_problem("cylinder")
+    tau = scattered_split(pb) * pb.medium.c0
+    # between the direct pulse's arrival (6.40) and the first scattered one (8.33 at A)
+    assert math.hypot(4, 5) < tau < 8.3
 
 
 def test_exact_probe_table_is_the_exact_history(quick_cylinder):

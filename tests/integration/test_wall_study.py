@@ -26,7 +26,7 @@ def test_quick_wall_study_has_every_combination(quick_wall):
     combos = set(zip(rows.method, rows.treatment))
     assert combos == {("sph", "dummy"), ("sph", "mirror"), ("csph", "dummy"),
                       ("csph", "mirror"), ("fdtd", "conformal"), ("fdtd", "staircase"),
-                      ("rbffd", "mirror")}
+                      ("rbffd", "mirror"), ("rbffd", "ghost")}
     assert set(rows[rows.method != "fdtd"].layout) == {"regular", "perturbed", "fitted"}
     # no instability to the last output time; every wall keeps the energy within its bound
     assert np.isfinite(rows.eps_pre).all() and (rows.energy_rel < 1.05).all()
@@ -41,6 +41,9 @@ def test_quick_wall_study_has_every_combination(quick_wall):
         g = s[(s.label == o.label) & (s.t == o.t) & (s.theta == 30.0)].sort_values("dx")
         assert o.order == pytest.approx(np.polyfit(np.log(g.dx), np.log(g.eps_pre), 1)[0],
                                         rel=1e-9)
+    # rbffd's curved-wall closure runs on the straight wall beside its mirror images (issue 32)
+    assert {f"rbffd {tr}, {lay}" for tr in ("mirror", "ghost")
+            for lay in ("regular", "fitted")} <= set(orders.label)
     for f in ("wall.md", "orders.md", "cost.md", "wall_eps_dx.png", "wall_accuracy_cost.png",
               "wall_eps_theta.png", "wall_error_maps.png"):
         assert (quick_wall / f).stat().st_size > 0
