@@ -38,6 +38,9 @@ DEFAULT_CFL_FRACTION = 0.8
 #: radius, in stencil radii, of the sponge (peak rate RELAX_RATE) where an oblique wall meets
 #: a truncated edge
 CORNER_SPONGE = 2.0
+#: with mirror images on a curved wall, cut-lattice points nearer to it than this (in dx) are
+#: dropped: their images would crowd them (within dx/4) and they cannot hold u . n = 0
+CURVED_GAP = 0.125
 #: width (in dx) and peak rate (in c0/dx) of the relaxation band beside a driven strip
 RELAX, RELAX_RATE = 4.0, 0.5
 #: degree -> (stencil nodes, spline power, hyperviscosity k, gamma); the hyperviscosity
@@ -60,10 +63,11 @@ class RBFFDOptions(MethodOptions):
                       type=int)
     hyperviscosity: str = option("on", "rbffd hyperviscosity once per step [E70]: on or off",
                                  choices=("on", "off"))
-    rbffd_wall: str = option("mirror", "rbffd rigid walls: mirror (images of the nodes across "
-                             "each straight wall, p even, normal velocity odd) or ghost (nodes "
-                             "on the wall, one pressure ghost each eliminated by dp/dn = 0; "
-                             "straight and curved walls)", choices=WALLS)
+    rbffd_wall: str = option("mirror", "rbffd rigid walls [E72]: mirror (images of the nodes "
+                             "across each wall's tangent, p even, normal velocity odd: exact "
+                             "for a straight wall, second order on a curved one) or ghost "
+                             "(nodes on the wall, one pressure ghost each eliminated by "
+                             "dp/dn = 0)", choices=WALLS)
 
     def validate(self) -> None:
         super().validate()
@@ -114,12 +118,6 @@ class RBFFD(Method):
         if other:
             raise ValueError(f"method {cls.name!r} realises walls of half-planes and discs; "
                              f"problem {problem.name!r} has {', '.join(other)}")
-        curved = [o for o in geo.obstacles if not isinstance(o.shape, HalfPlane)]
-        wall = dict(disc.options).get("rbffd_wall", "mirror")
-        if curved and wall == "mirror":
-            raise ValueError(f"problem {problem.name!r} has curved walls: their mirror images "
-                             "are not exact at fourth order (a tangent's image); use "
-                             "--rbffd-wall ghost")
         if disc.layout == "fitted" and not geo.obstacles:
             raise ValueError(f"the fitted layout follows walls; problem {problem.name!r} has "
                              "none (use regular or perturbed)")
@@ -133,11 +131,15 @@ class RBFFD(Method):
         on = None  # lattice points kept on a wall (their own mirror images)
         # wall nodes with pressure ghosts [E72]: every wall; mirror images: straight walls
         ghosts = self.opts.rbffd_wall == "ghost" and bool(geo.obstacles)
+        curved = [o for o in geo.obstacles if isinstance(o.shape, Disc)]
         if not geo.obstacles:
             x, y = regular_lattice(dom, d.dx)
         elif d.layout == "fitted":
-            # nodes on the wall, then layers k dx from it over a stencil's reach
-            c = fitted(dom, geo, d.dx, 1 + math.ceil(math.sqrt(n / math.pi)), on_wall=True)[0]
+            # nodes on the wall, then layers k dx from it over a stencil's reach; with mirror
+            # images, layers at (k + 1/2) dx (a node on a curved wall could not hold its
+            # normal velocity, and its images lie dx from it across the wall)
+            c = fitted(dom, geo, d.dx, 1 + math.ceil(math.sqrt(n / math.pi)),
+                       on_wall=ghosts or not curved)[0]
             x, y, vol = c.x, c.y, c.vol
         else:
             x, y, on = cut_lattice(dom, geo, d.dx, keep_boundary=True)
@@ -167,6 +169,13 @@ class RBFFD(Method):
                     y = np.where(line, y0, y)
                 else:
                     x, y = np.where(line, x - s1 * nrm[0], x), np.where(line, y - s1 * nrm[1], y)
+        if curved and not ghosts and d.layout != "fitted":
+            # a node (nearly) on a curved wall would be its own image without holding its
+            # normal velocity: dropped, its neighbours' images take its place
+            far = np.min([o.shape.signed_distance(x, y) for o in curved], axis=0)
+            far = far > CURVED_GAP * d.dx
+            x, y, vol = x[far], y[far], vol[far]
+            self.bnd = ParticleBoundary(pb, x, y, d.dx)
         if ghosts and d.layout != "fitted":  # the cut lattice with nodes on its walls
             x, y, vol, _ = add_wall_nodes(dom, geo, d.dx, x, y, vol)
             keep = np.all([(x - p[0]) * nrm[0] + (y - p[1]) * nrm[1] >= -tol
@@ -210,7 +219,8 @@ class RBFFD(Method):
         sigma = RELAX_RATE * med.c0 / d.dx * (1 - dist[self._sponge] / rad) ** 2
         self._sponge_keep = np.exp(-sigma * d.dt)
         gx, gy, src, mk, self.R = _mirror_ghosts(x, y, mirrors,
-                                                 (math.sqrt(n / math.pi) + 3) * d.dx, d.dx)
+                                                 (math.sqrt(n / math.pi) + 3) * d.dx, d.dx,
+                                                 [] if ghosts else [o.shape for o in curved])
         X, Y = np.concatenate([x, gx]), np.concatenate([y, gy])
         _, st = cKDTree(np.column_stack([X, Y])).query(np.column_stack([x, y]), k=n)
         st = st.astype(np.int64)
@@ -218,7 +228,7 @@ class RBFFD(Method):
         ghost = st >= N
         g = np.where(ghost, st - N, 0)
         self.idx = np.where(ghost, src[g], st).astype(np.uint32)
-        self.mirror = np.where(ghost, mk[g], 0).astype(np.int8)
+        self.mirror = np.where(ghost, mk[g], 0).astype(mk.dtype)
         self.wx, self.wy = wx, wy
         self.wall = np.zeros(0, np.int64)
         self.corr = GradientCorrection.none(N)
@@ -419,7 +429,9 @@ def _hyperviscosity_weights(X, Y, st, dx, k: int) -> np.ndarray:
     that degree takes the next lower even degree: one whose system is singular or nearly so
     (where the lattice meets its mirror images off-lattice, the nodes of an edge stencil lie
     close to 2k lines), told by its weights' 1-norm above :data:`HV_ILL` times the median
-    stencil's."""
+    stencil's. One still above it at degree 0 (two nodes much closer than dx: a node beside a
+    curved wall and its own image) is scaled down to that norm, a weaker dissipation there;
+    one that is singular is refused."""
     n = st.shape[1]
     deg = max(q for q in range(0, 2 * k + 1, 2) if n_monomials(q) <= n)
     w, = stencil_weights(X, Y, st, dx, deg, 2 * k + 3, ("lap",), k, singular="nan")
@@ -430,9 +442,12 @@ def _hyperviscosity_weights(X, Y, st, dx, k: int) -> np.ndarray:
         deg -= 2
         w[bad], = stencil_weights(X, Y, st[bad], dx, deg, 2 * k + 3, ("lap",), k, singular="nan")
         bad = bad[~(np.abs(w[bad]).sum(axis=1) <= HV_ILL * ref)]
+    singular = bad[~np.isfinite(w[bad]).all(axis=1)]
+    if singular.size:
+        raise ValueError(f"{singular.size} hyperviscosity stencils stay singular at degree 0 "
+                         f"(first: node {singular[0]})")
     if bad.size:
-        raise ValueError(f"{bad.size} hyperviscosity stencils stay ill-posed at degree 0 "
-                         f"(first: node {bad[0]})")
+        w[bad] *= (HV_ILL * ref / np.abs(w[bad]).sum(axis=1))[:, None]
     return w
 
 
@@ -484,10 +499,13 @@ def _oblique_corner_distance(edges, walls, x, y) -> np.ndarray:
     return dist
 
 
-def _mirror_ghosts(x, y, mirrors, reach, dx):
+def _mirror_ghosts(x, y, mirrors, reach, dx, discs=()):
     """Mirror images of the nodes within ``reach`` of each mirror line, and of those near two
-    lines mirrored in both (corners): positions, source node, and the velocity map of each
-    image (index into the returned (M, 4) table of row-major 2 x 2 maps, 0 the identity).
+    lines mirrored in both (corners), and of those within ``reach`` of each disc's wall, in
+    it along the normal (the second-order closure of a curved wall [E72]): positions, source
+    node, and the velocity map of each image (index into the returned (M, 4) table of
+    row-major 2 x 2 maps, 0 the identity; int8 while the table is short, so that straight
+    walls keep their kernels' footprint).
 
     An image is kept where its mirror is the only line it lies beyond (two lines for a double
     image), so that the images of different mirrors do not overlap, and only when no node or
@@ -519,6 +537,17 @@ def _mirror_ghosts(x, y, mirrors, reach, dx):
             ok = beyond(G, [a, b])
             maps.append(maps[b + 1] @ maps[a + 1])
             cand.append((G[ok], near[ok], np.full(int(ok.sum()), len(maps) - 1)))
+    for disc in discs:
+        # the node at distance d from the wall has its image at d inside it, on its normal:
+        # p even and the normal velocity odd across the wall, one map per image
+        pr = disc.project(P[:, 0], P[:, 1])
+        near = np.flatnonzero((pr.sd > 0) & (pr.sd < min(reach, disc.radius)))
+        nrm = np.column_stack([pr.nx[near], pr.ny[near]])
+        G = P[near] - 2 * pr.sd[near, None] * nrm
+        ok = beyond(G, [])
+        first = len(maps)
+        maps.extend(np.eye(2) - 2 * np.einsum("ki,kj->kij", nrm[ok], nrm[ok]))
+        cand.append((G[ok], near[ok], first + np.arange(int(ok.sum()))))
     G = np.concatenate([c[0] for c in cand])
     src = np.concatenate([c[1] for c in cand]).astype(np.int64)
     mk = np.concatenate([c[2] for c in cand]).astype(np.int64)
@@ -533,7 +562,8 @@ def _mirror_ghosts(x, y, mirrors, reach, dx):
     # the maps actually used, renumbered (a domain without obstacles needs four)
     used, mk = np.unique(np.concatenate([[0], mk[keep]]), return_inverse=True)
     table = np.array([maps[k].ravel() for k in used])
-    return G[keep, 0], G[keep, 1], src[keep], mk[1:].astype(np.int8), table
+    kind = np.int8 if len(used) <= np.iinfo(np.int8).max else np.int32
+    return G[keep, 0], G[keep, 1], src[keep], mk[1:].astype(kind), table
 
 
 def operator_matrices(m: RBFFD) -> tuple[np.ndarray, np.ndarray]:

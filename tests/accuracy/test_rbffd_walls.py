@@ -29,10 +29,10 @@ class _SmallCylinder(CylinderPulse):
 
 
 def _cylinder(dx: float, layout: str = "fitted", delta: float = 0.0, seed: int = 0,
-              degree: int = 4, half_width: float = 1.6, **opts) -> RBFFD:
+              degree: int = 4, half_width: float = 1.6, wall: str = "ghost", **opts) -> RBFFD:
     pb = _SmallCylinder(half_width=half_width, source_x=1.15, b=0.08)
     d = resolve_discretisation(pb, dx=dx, cfl=0.9, layout=layout, delta=delta, seed=seed,
-                               degree=degree, rbffd_wall="ghost", **opts)
+                               degree=degree, rbffd_wall=wall, **opts)
     return RBFFD(pb, d)
 
 
@@ -144,6 +144,64 @@ def test_closure_gradient_converges_at_degree_minus_one(layout, degree):
     dxs = [0.1, 0.05, 0.025]
     order = loglog_slope(dxs, [_wall_gradient_error(d, layout, degree) for d in dxs])
     assert order >= degree - 1, order
+
+
+@pytest.mark.parametrize("layout, delta", LAYOUTS)
+def test_curved_mirror_images_lie_on_the_normals_inside_the_wall(layout, delta):
+    """The second-order closure [E72]: each image of a node d from the wall lies d inside
+    it on the node's normal and maps the velocity by I - 2 n n^T (the normal part odd, the
+    tangential even); no node lies nearer to the wall than ``CURVED_GAP`` dx (the fitted
+    layers lie at (k + 1/2) dx)."""
+    from methods.rbffd.solver import CURVED_GAP, _mirror_ghosts
+    m = _cylinder(0.05, layout, delta, wall="mirror")
+    r = np.hypot(m.x, m.y)
+    assert m.wall.size == 0 and r.min() - 0.5 >= CURVED_GAP * 0.05 * (1 - 1e-9)
+    gx, gy, src, mk, R = _mirror_ghosts(m.x, m.y, m.mirrors, 0.3, 0.05,
+                                        [o.shape for o in m.problem.geometry.obstacles])
+    inside = np.hypot(gx, gy) < 0.5
+    assert inside.sum() > 0
+    g, s_, k = np.column_stack([gx, gy])[inside], src[inside], mk[inside]
+    rs = r[s_]
+    n = np.column_stack([m.x[s_], m.y[s_]]) / rs[:, None]
+    assert np.allclose(np.hypot(*g.T), 1.0 - rs, atol=1e-12)  # d inside: radius 2a - r
+    assert np.allclose(np.sum(g * n, axis=1), 1.0 - rs, atol=1e-12)  # on the same normal
+    u = np.random.default_rng(1).standard_normal((k.size, 2))
+    mapped = np.einsum("kij,kj->ki", R[k].reshape(-1, 2, 2), u)
+    un, mn = np.sum(u * n, axis=1), np.sum(mapped * n, axis=1)
+    assert np.allclose(mn, -un, atol=1e-12)
+    assert np.allclose(mapped - mn[:, None] * n, u - un[:, None] * n, atol=1e-12)
+
+
+@functools.lru_cache(maxsize=None)
+def _mirror_gradient_error(dx: float, layout: str) -> float:
+    """Max error of the stepping's gradient within 3 dx of the wall, with the curved mirror
+    images, for a field with dp/dn = 0 that is not even across the wall:
+    p = (cos(k s) + sin(k s)^3) cos(2 theta), s = r - a, k = 4 (its third derivative in s
+    jumps there)."""
+    m = _cylinder(dx, layout, wall="mirror")
+    x, y = m.x, m.y
+    r = np.hypot(x, y)
+    c2 = (x**2 - y**2) / r**2
+    k, s = 4.0, r - 0.5
+    g = np.cos(k * s) + np.sin(k * s) ** 3
+    dg = -k * np.sin(k * s) + 3 * k * np.sin(k * s) ** 2 * np.cos(k * s)
+    ex = dg * x / r * c2 + g * 4 * x * y**2 / r**4
+    ey = dg * y / r * c2 - g * 4 * x**2 * y / r**4
+    gx, gy = _gradient(m, g * c2)
+    near = r < 0.5 + 3 * dx
+    return float(np.max(np.hypot(gx - ex, gy - ey)[near]))
+
+
+@pytest.mark.parametrize("layout", ["fitted", "regular"])
+def test_curved_mirror_gradient_is_second_order(layout):
+    """The images extend p evenly across the wall, exact to O(s^3) for dp/dn = 0 (the odd
+    part of p starts at s^3): the values the stencils see beside the wall are off by
+    O(dx^3), their gradient by O(dx^2), whatever the degree (least squares over dx 0.1 to
+    0.0125: the order within 0.25 of 2; the cut lattice's distances to the wall change from
+    level to level, so its pairwise orders scatter, 1.5-3.1)."""
+    dxs = [0.1, 0.05, 0.025, 0.0125]
+    order = loglog_slope(dxs, [_mirror_gradient_error(d, layout) for d in dxs])
+    assert abs(order - 2.0) < 0.25, order
 
 
 def test_straight_wall_closure_keeps_the_order(order):
