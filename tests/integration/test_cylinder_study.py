@@ -29,7 +29,7 @@ def test_quick_cylinder_study_has_every_combination(quick_cylinder):
     combos = set(zip(rows.method, rows.treatment))
     assert combos == {("sph", "dummy"), ("sph", "mirror"), ("csph", "dummy"),
                       ("csph", "mirror"), ("fdtd", "conformal"), ("fdtd", "staircase"),
-                      ("rbffd", "ghost")}
+                      ("rbffd", "ghost"), ("rbffd", "mirror")}
     assert set(rows[rows.method != "fdtd"].layout) == {"regular", "perturbed", "fitted"}
     last = rows[np.isclose(rows.t, rows.t.max())]
     # no instability to c0 t = 10; every case scored at its probes
@@ -44,9 +44,9 @@ def test_quick_cylinder_study_has_every_combination(quick_cylinder):
         g = s[(s.label == o.label) & (s.block == "dx") & np.isclose(s.t, s.t.max())].sort_values("dx")
         assert o.order_probe_rms == pytest.approx(
             np.polyfit(np.log(g.dx), np.log(g.probe_rms), 1)[0], rel=1e-9)
-    # rbffd on its wall nodes, degree 4 and 2, every layout (issue 32)
-    assert {f"{m} ghost, {lay}" for m in ("rbffd", "rbffd-d2")
-            for lay in ("regular", "fitted")} <= set(orders.label)
+    # rbffd with both closures, degree 4 and 2, each its own line (issue 32)
+    assert {f"{m} {tr}, {lay}" for m in ("rbffd", "rbffd-d2") for tr in ("ghost", "mirror")
+            for lay in ("cut", "fitted", "10%")} <= set(orders.label)
     for f in ("cylinder.md", "orders.md", "cost.md", "courant.md", "exact_probes.csv",
               "attribution.md",
               "cylinder_probes.png", "cylinder_error_dx.png", "cylinder_accuracy_cost.png",

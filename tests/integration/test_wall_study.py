@@ -43,7 +43,7 @@ def test_quick_wall_study_has_every_combination(quick_wall):
                                         rel=1e-9)
     # rbffd's curved-wall closure runs on the straight wall beside its mirror images (issue 32)
     assert {f"rbffd {tr}, {lay}" for tr in ("mirror", "ghost")
-            for lay in ("regular", "fitted")} <= set(orders.label)
+            for lay in ("cut", "fitted")} <= set(orders.label)
     for f in ("wall.md", "orders.md", "cost.md", "wall_eps_dx.png", "wall_accuracy_cost.png",
               "wall_eps_theta.png", "wall_error_maps.png"):
         assert (quick_wall / f).stat().st_size > 0
