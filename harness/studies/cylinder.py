@@ -118,7 +118,8 @@ def cases(quick: bool, methods: tuple[str, ...], setup: Setup = RIGID) -> list[C
                                  deltas=setup.deltas)
     # the maps need every output time; the other cases only the last (each time's exact
     # field costs a spectrum of tens of seconds per process: --quick maps the last time only)
-    every = get_problem(setup.problem).output_times
+    problem = get_problem(setup.problem)
+    every = problem.output_times
     if quick:
         every = every[-1:]
     out = []
@@ -134,6 +135,8 @@ def cases(quick: bool, methods: tuple[str, ...], setup: Setup = RIGID) -> list[C
             for tr in treatments:
                 opt = {option: tr, **form} if option else dict(form)
                 for dx in levels + (() if form or quick else setup.fine.get(m, ())):
+                    if not runs_problem(m, problem, dx=dx, **opt):
+                        continue  # refused at this level (rbffd's images of a small disc)
                     for lay, d, s in setup.layouts(m, q["seeds"], q["deltas"]):
                         if dx not in levels and lay == "perturbed":
                             continue

@@ -118,6 +118,18 @@ class RBFFD(Method):
         if other:
             raise ValueError(f"method {cls.name!r} realises walls of half-planes and discs; "
                              f"problem {problem.name!r} has {', '.join(other)}")
+        o = dict(disc.options)
+        if o.get("rbffd_wall", "mirror") == "mirror":
+            degree = int(o.get("degree") or 4)
+            reach = math.sqrt(int(o.get("stencil") or DEFAULTS[degree][0]) / math.pi) * disc.dx
+            small = [ob.shape.radius for ob in geo.obstacles
+                     if isinstance(ob.shape, Disc) and ob.shape.radius < reach]
+            if small:
+                # the images of a stencil's reach crowd towards the centre (at D/5 the cut
+                # lattice gained 4.9x its energy by c0 t = 10, the fitted layout diverged)
+                raise ValueError(f"rbffd's mirror images of a disc need its radius "
+                                 f"({small[0]:g} m) to hold a stencil's reach, sqrt(n / pi) dx "
+                                 f"= {reach:g} m: use a smaller dx or --rbffd-wall ghost")
         if disc.layout == "fitted" and not geo.obstacles:
             raise ValueError(f"the fitted layout follows walls; problem {problem.name!r} has "
                              "none (use regular or perturbed)")

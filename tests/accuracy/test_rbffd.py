@@ -253,10 +253,12 @@ def test_bad_options_refused_before_any_work(opts, match):
         RBFFD(g, resolve_discretisation(g, dx=0.24, cfl=0.5, **opts))
 
 
-@pytest.mark.parametrize("name, match", [("cylinder", "curved walls"),
+@pytest.mark.parametrize("name, match", [("cylinder", "radius"),
                                          ("fluid-cylinder", "material regions"),
                                          ("interface", "material regions")])
 def test_curved_walls_and_media_refused_with_the_reason(name, match):
+    """Material regions; a disc too small for the mirror images of a stencil's reach (the
+    cylinder's radius 0.5 m against sqrt(37 / pi) 0.24 m = 0.82 m)."""
     from problems import get_problem
     pb = get_problem(name)
     with pytest.raises(ValueError, match=match):

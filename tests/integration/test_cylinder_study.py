@@ -41,6 +41,9 @@ def test_quick_cylinder_study_has_every_combination(quick_cylinder):
     assert {f"{m} {tr}, grid" for m in ("fdtd", "fdtd4", "fdtd4-dablain")
             for tr in ("conformal", "staircase")} <= set(orders.label)
     for o in orders.itertuples():  # the fit, recomputed from the summary
+        if o.n_levels < 2:  # rbffd's curved mirror is refused at dx 0.2 (a small disc)
+            assert math.isnan(o.order_probe_rms)
+            continue
         g = s[(s.label == o.label) & (s.block == "dx") & np.isclose(s.t, s.t.max())].sort_values("dx")
         assert o.order_probe_rms == pytest.approx(
             np.polyfit(np.log(g.dx), np.log(g.probe_rms), 1)[0], rel=1e-9)
@@ -59,7 +62,7 @@ def test_attribution_splits_probe_a_s_error_at_the_scattered_arrival(quick_cylin
     window (so they bracket it), and the whole is the summary's probe A error."""
     at = pd.read_csv(quick_cylinder / "attribution.csv")
     s = pd.read_csv(quick_cylinder / "cylinder.csv")
-    s = s[(s.block == "dx") & np.isclose(s.t, s.t.max())]
+    s = s[(s.block == "dx") & np.isclose(s.t, s.t.max()) & s.probe_rms_A.notna()]
     assert len(at) == len(s)
     for x in at.itertuples():
         ref = s[(s.label == x.label) & np.isclose(s.dx, x.dx)].probe_rms_A
