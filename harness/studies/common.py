@@ -183,17 +183,20 @@ def by_scheme(rows: pd.DataFrame, families: tuple[str, ...] | None = None,
 
 
 def _shown_option(method: str, shown: str) -> str | None:
-    try:
-        opt = getattr(get_method(method), shown, None)
-    except ValueError:  # a record of a method no longer registered
-        return None
+    opt = _method_attr(method, shown)
     return opt[0] if opt else None
 
 
 def _family(method: str) -> str | None:
+    return _method_attr(method, "family")
+
+
+def _method_attr(method: str, name: str):
+    """The registered method's attribute ``name``; None for a record of a method no longer
+    registered, or one without it."""
     try:
-        return get_method(method).family
-    except ValueError:  # a record of a method no longer registered
+        return getattr(get_method(method), name, None)
+    except ValueError:
         return None
 
 
