@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from problems.base import Problem
+from problems.base import ExactFields, Problem
 from problems.exceptions import DivergenceError
 
 from .options import MethodOptions
@@ -190,6 +190,13 @@ class Method(ABC):
         self.info: dict = {}
         with timed(self.timings, "setup"):
             self._setup()
+
+    def _exact(self, x: np.ndarray, y: np.ndarray, t: float) -> ExactFields:
+        """The problem's exact solution at (x, y, t), for initial and driven values; timed as
+        its own phase ``exact``, so no solver phase counts it (a table of the exact solution
+        is the problem's cost, not the method's)."""
+        with timed(self.timings, "exact"):
+            return self.problem.exact(x, y, t)
 
     @abstractmethod
     def _setup(self) -> None:

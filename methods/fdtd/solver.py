@@ -14,7 +14,7 @@ from . import ops4
 from .cutcell import (WallFractions, conformal_fractions, effective_volume, open_grid,
                       staircase_fractions)
 from .media import CellMedia, cell_media
-from ..base import Discretisation, Fields, Method, Samples, timed
+from ..base import Discretisation, Fields, Method, Samples
 from ..options import MethodOptions, option
 
 WALLS = ("conformal", "staircase")
@@ -146,10 +146,9 @@ class FDTD(Method):
         self.U = np.meshgrid(self.xf, yc, indexing="ij")
         self.V = np.meshgrid(xc, self.yf, indexing="ij")
         t_half = -0.5 * d.dt
-        with timed(self.timings, "exact"):  # the problem's cost, not the method's
-            self.p = np.ascontiguousarray(pb.exact(*self.P, 0.0).p)
-            self.u = np.ascontiguousarray(pb.exact(*self.U, t_half).u)
-            self.v = np.ascontiguousarray(pb.exact(*self.V, t_half).v)
+        self.p = np.ascontiguousarray(self._exact(*self.P, 0.0).p)
+        self.u = np.ascontiguousarray(self._exact(*self.U, t_half).u)
+        self.v = np.ascontiguousarray(self._exact(*self.V, t_half).v)
         self.u[0, :] = self.u[-1, :] = 0.0  # rigid walls
         self.v[:, 0] = self.v[:, -1] = 0.0
         self.cu = d.dt / (med.rho0 * d.dx)
@@ -278,14 +277,14 @@ class FDTD(Method):
 
     def _driven_step(self) -> None:
         """One step with the driven region imposed: u at t_{n+1/2} before p uses it, p at t_{n+1}."""
-        pb, dt = self.problem, self.disc.dt
+        dt = self.disc.dt
         self._velocity(self.u, self.v, self._hat())
         f = self.driven_faces
-        self.u[f, :] = pb.exact(self.U[0][f, :], self.U[1][f, :], (self.step + 0.5) * dt).u
+        self.u[f, :] = self._exact(self.U[0][f, :], self.U[1][f, :], (self.step + 0.5) * dt).u
         fdtd_ops.copy_rows(self.u, self.copy_src, self.copy_dst)
         self._pressure()
         i = self.driven_cells
-        self.p[i, :] = pb.exact(self.P[0][i, :], self.P[1][i, :], (self.step + 1) * dt).p
+        self.p[i, :] = self._exact(self.P[0][i, :], self.P[1][i, :], (self.step + 1) * dt).p
         fdtd_ops.copy_rows(self.p, self.copy_src, self.copy_dst)
         self.step += 1
 

@@ -272,7 +272,7 @@ class RBFFD(Method):
             self.m[self.wall, :] = 0.0
             # (-1)^(k+1) gamma c0 dx^(2k-1) Lap^k is dissipative; applied once per step
             self.hv_coef = (-1.0) ** (k + 1) * gamma * med.c0 * d.dx ** (2 * k - 1) * d.dt
-        e = pb.exact(x, y, 0.0)
+        e = self._exact(x, y, 0.0)
         self.q = np.ascontiguousarray(np.column_stack([e.p, e.u, e.v]))
         self.acc, self.sa, self.sb = (np.zeros((N, 3)) for _ in range(3))
         self.info = {"n_points": int(N), "n_ghosts": int(gx.size), "stencil": int(n),
@@ -400,13 +400,13 @@ class RBFFD(Method):
     def _impose(self, a: np.ndarray, t: float) -> None:
         """The driven nodes of a state at time t, from the exact solution [E20]."""
         dr = self._driven
-        e = self.problem.exact(self.x[dr], self.y[dr], t)
+        e = self._exact(self.x[dr], self.y[dr], t)
         a[dr, 0], a[dr, 1], a[dr, 2] = e.p, e.u, e.v
 
     def _relax_band(self, t: float) -> None:
         """``q += (1 - exp(-sigma dt)) (q_exact - q)`` in the band beside the driven strip."""
         r = self._relax
-        e = self.problem.exact(self.x[r], self.y[r], t)
+        e = self._exact(self.x[r], self.y[r], t)
         self.q[r] += self._relax_w * (np.column_stack([e.p, e.u, e.v]) - self.q[r])
 
     def probe(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:

@@ -205,8 +205,7 @@ class SPH(Method):
         self._active = np.flatnonzero(self.bnd.movable).astype(np.int64)
         self.x, self.y = x, y
         n = x.size
-        with timed(self.timings, "exact"):  # the problem's cost, not the method's
-            e0 = pb.exact(x, y, 0.0)
+        e0 = self._exact(x, y, 0.0)
         self.rho = np.ascontiguousarray(e0.rho)
         self.u, self.v = np.ascontiguousarray(e0.u), np.ascontiguousarray(e0.v)
         self.drho = np.zeros(n)
@@ -325,7 +324,7 @@ class SPH(Method):
     def _impose_density(self, t: float) -> None:
         dr = self._driven
         if dr.size:
-            self.rho[dr] = self.problem.exact(self.x[dr], self.y[dr], t).rho
+            self.rho[dr] = self._exact(self.x[dr], self.y[dr], t).rho
         sph_ops.copy_from(self.rho, self._src, self._dst)
 
     def _impose_velocity(self, t: float, u: np.ndarray | None = None,
@@ -334,7 +333,7 @@ class SPH(Method):
         v = self.v if v is None else v
         dr = self._driven
         if dr.size:
-            e = self.problem.exact(self.x[dr], self.y[dr], t)
+            e = self._exact(self.x[dr], self.y[dr], t)
             u[dr], v[dr] = e.u, e.v
         sph_ops.copy_from(u, self._src, self._dst)
         sph_ops.copy_from(v, self._src, self._dst)
