@@ -74,17 +74,20 @@ def pressure_maps(problem: Problem, fields: dict[str, Fields], path: Path,
                              constrained_layout=True)
     for r, (name, f) in enumerate(rows):
         s, e = f.p, exact[name]
-        box = field_extent(s.x, s.y, e if np.any(e) else s.values)
-        err = s.values - e
-        emax = float(np.max(np.abs(err))) or 1.0
-        size = _marker_size(s.x, s.y, box)
+        fluid = ~problem.geometry.in_solid(s.x, s.y)  # a grid's cells inside a wall hold no p'
+        x, y, e = s.x[fluid], s.y[fluid], e[fluid]
+        box = field_extent(x, y, e if np.any(e) else s.values[fluid])
+        err = s.values[fluid] - e
+        emax = float(np.max(np.abs(err))) if err.size else 1.0
+        size = _marker_size(x, y, box)
         for c, (vals, title, lim, label) in enumerate((
-                (s.values, f"{name}: p'", vmax, "p' (Pa)"),
+                (s.values[fluid], f"{name}: p'", vmax, "p' (Pa)"),
                 (e, "exact p'", vmax, "p' (Pa)"),
-                (err, f"{name}: p' - p'_exact", emax, "error (Pa)"))):
+                (err, f"{name}: p' - p'_exact", emax or 1.0, "error (Pa)"))):
             ax = axes[r, c]
-            im = ax.scatter(s.x, s.y, c=vals, s=size, marker="s", cmap=DIVERGING, vmin=-lim,
+            im = ax.scatter(x, y, c=vals, s=size, marker="s", cmap=DIVERGING, vmin=-lim,
                             vmax=lim, rasterized=True, linewidths=0)
+            draw_geometry(ax, problem, box)
             ax.set_xlim(box[0], box[1])
             ax.set_ylim(box[2], box[3])
             ax.set_aspect("equal")
@@ -94,6 +97,24 @@ def pressure_maps(problem: Problem, fields: dict[str, Fields], path: Path,
                 ax.set_ylabel("y (m)")
             fig.colorbar(im, ax=ax, label=label, shrink=0.85)
     return save(fig, path, formats)
+
+
+def draw_geometry(ax, problem: Problem, box: tuple[float, float, float, float],
+                  n: int = 400) -> None:
+    """Solids filled grey and material interfaces drawn as black lines over a map's box (from
+    the shapes' signed distances on an n x n grid, so any shape draws the same way)."""
+    g = problem.geometry
+    if g.is_empty:
+        return
+    X, Y = np.meshgrid(np.linspace(box[0], box[1], n), np.linspace(box[2], box[3], n))
+    if g.obstacles:
+        solid = g.in_solid(X.ravel(), Y.ravel()).reshape(X.shape)
+        if solid.any():
+            ax.contourf(X, Y, solid.astype(float), levels=[0.5, 1.5], colors=["0.6"], zorder=3)
+    for reg in g.regions:
+        d = reg.shape.signed_distance(X.ravel(), Y.ravel()).reshape(X.shape)
+        if d.min() < 0 < d.max():
+            ax.contour(X, Y, d, levels=[0.0], colors="k", linewidths=0.8, zorder=3)
 
 
 def _marker_size(x: np.ndarray, y: np.ndarray, box: tuple[float, float, float, float]) -> float:

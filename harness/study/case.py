@@ -11,9 +11,10 @@ from methods import DivergenceError, Discretisation, Fields, get_method
 from methods.base import Method
 from problems import Problem
 
-from ..analysis.norms import error_norms, probe_errors, probe_steps
+from ..analysis.norms import error_norms, probe_errors, probe_steps, relative_error
 
-EPS_KEYS = ("eps_pre", "eps_vel", "eps_rho", "eps_pre_max", "eps_vel_max", "eps_rho_max")
+EPS_KEYS = ("eps_pre", "eps_vel", "eps_rho", "eps_pre_max", "eps_vel_max", "eps_rho_max",
+            "eps_rel")
 
 
 @dataclass
@@ -81,6 +82,7 @@ def run_case(problem: Problem, method_name: str, disc: Discretisation, times: li
             try:
                 f = _advance(method, t, tick)
                 row.update(error_norms(problem, f), t_actual=f.t, diverged=False, error="")
+                row["eps_rel"] = relative_error(row, problem)
                 if keep_fields:
                     result.fields[t] = f
             except DivergenceError as exc:

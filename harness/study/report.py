@@ -9,6 +9,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..analysis.candidate_norms import candidate_norms, problem_of
+from ..analysis.norms import relative_error
 from ..output.records import write_csv
 from .spec import Study, StudyData
 from .store import CaseStore
@@ -26,8 +27,10 @@ def load_rows(meta: dict, store: CaseStore) -> pd.DataFrame:
             continue
         pb = problem_of(rec["spec"]["problem"], rec["spec"].get("problem_params", {}))
         for r in rec["rows"]:
+            # records from before eps_rel get it from their eps_pre (the same function)
+            rel = r["eps_rel"] if "eps_rel" in r else relative_error(r, pb)
             rows.append({"case": case["key"], "status": rec["status"], **case["tags"], **r,
-                         **candidate_norms(r, pb),
+                         "eps_rel": rel, **candidate_norms(r, pb),
                          "code_version": rec["code_version"],
                          "numba_threads": rec["worker"].get("numba_threads"),
                          "concurrency": rec["worker"].get("concurrency")})

@@ -19,7 +19,7 @@ from problems.exceptions import UsageError
 from .. import __version__
 from ..analysis.candidate_norms import COLUMNS as CANDIDATE_COLUMNS
 from ..analysis.candidate_norms import candidate_norms
-from ..analysis.norms import error_norms, probe_errors
+from ..analysis.norms import error_norms, probe_errors, relative_error
 from ..analysis.outside import Outside
 from ..output.records import write_csv
 from .case import EPS_KEYS
@@ -88,6 +88,7 @@ def score_rows(problem: Problem, params: dict, outside: Outside, run: OutsideRun
                 norms.update({k: math.nan for k in keys})
         row = {**base, "t": t, "t_actual": f.p.t, "n_points": int(f.p.x.size), **norms,
                "diverged": False, "error": ""}
+        row["eps_rel"] = relative_error(row, problem)
         rows.append(row)
     if outside.probes is not None:
         scores, _ = probe_errors(problem, outside.probes, 1.0)

@@ -155,7 +155,7 @@ def plan_case(problem: str, methods: list[str], dx: float | None = None, h: floa
 def summary(rows: list[dict]) -> str:
     """The printed table of a run: one line per method x output time."""
     cols = [("method", "{}"), ("layout", "{}"), ("t", "{:.4g}"), ("steps", "{}"),
-            ("n_points", "{}"), ("eps_pre", "{:.4e}"), ("eps_vel", "{:.4e}"),
+            ("n_points", "{}"), ("eps_pre", "{:.4e}"), ("eps_rel", "{:.4e}"), ("eps_vel", "{:.4e}"),
             ("eps_rho", "{:.4e}"), ("eps_pre_max", "{:.4e}"), ("wall_s", "{:.3f}"),
             ("diverged", "{}")]
     return render([c for c, _ in cols], [[fmt.format(r.get(c, "")) for c, fmt in cols]

@@ -130,3 +130,32 @@ def test_study_save_fields(tmp_path):
         err = m.point_data["p_error"]
         rms = float(np.sqrt(np.mean(err[np.isfinite(err)] ** 2)))
         assert rms > 0 and np.all(np.isfinite(m.point_data["p"]))
+
+
+@pytest.mark.parametrize("problem", ["cylinder", "interface"])
+def test_pressure_map_masks_solids_and_marks_interfaces(problem, monkeypatch, tmp_path):
+    """The run's pressure map draws no point inside a solid (a staircase grid's dead cells)
+    and outlines the obstacle (filled) or the material interface (a line) on every panel."""
+    from matplotlib.collections import PathCollection
+    from matplotlib.contour import ContourSet
+
+    from harness.output import plots
+    from methods.base import Fields, Samples
+    from problems import get_problem
+    pb = get_problem(problem)
+    x, y = (a.ravel() for a in np.meshgrid(np.linspace(-3, 6, 91), np.linspace(-3, 3, 61)))
+    t = 3.5 / pb.medium.c0  # the cylinder's pulse (from x = 4) has reached it; the plane
+    # pulse is crossing its interface (x = 0)
+    p = pb.exact(x, y, t).p
+    p[pb.geometry.in_solid(x, y)] = 1e6  # junk a solid cell of a grid may hold
+    s = Samples(x, y, t, p)
+    figs = []
+    monkeypatch.setattr(plots, "save", lambda fig, path, formats: figs.append(fig) or [])
+    plots.pressure_maps(pb, {"m": Fields(p=s, u=s, v=s, rho=s, t=t, step=1)}, tmp_path / "m")
+    maps = [ax for ax in figs[0].axes if any(isinstance(c, PathCollection) for c in ax.collections)]
+    assert len(maps) == 3
+    for ax in maps:
+        pts = next(c for c in ax.collections if isinstance(c, PathCollection)).get_offsets()
+        assert pts.shape[0] > 0
+        assert not pb.geometry.in_solid(pts[:, 0], pts[:, 1]).any()
+        assert any(isinstance(c, ContourSet) for c in ax.collections)

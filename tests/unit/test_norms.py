@@ -196,3 +196,33 @@ def test_exact_fields_give_zero_and_empty_region_is_refused():
                rho=ex(out, t, "rho"))
     with pytest.raises(ValueError, match="error region holds no points"):
         error_norms(pb, f)
+
+
+def test_signal_rms_of_the_gaussian_is_its_radial_integral():
+    """eps_rel's denominator [E24] for the Gaussian pulse (error region: the whole 32 m box) is
+    ``sqrt(int_0^R p'(r)^2 2 pi r dr / L^2) / A``: by 0.02 s the ring (radius c0 t = 6.86 m,
+    width ~ b) and its wake lie inside the disc R = 16 m, which the box contains, so the box
+    integral is the disc's. quad's tolerance (1e-10) and the midpoint rule's error on a field
+    this smooth (below 1e-9 at 0.04 m) leave the two equal to 1e-7 relative."""
+    from scipy.integrate import quad
+
+    from harness.analysis.norms import signal_rms
+    pb = GaussianPulse()
+    t, half = 0.02, pb.half_width
+    p = lambda r: float(pb.exact(np.array([r]), np.array([0.0]), t).p[0])  # noqa: E731
+    ring = pb.c0 * t
+    pts = [ring - 1.0, ring, ring + 1.0]
+    energy = quad(lambda r: p(r) ** 2 * 2 * math.pi * r, 0.0, half, points=pts, limit=400,
+                  epsabs=0.0, epsrel=1e-10)[0]
+    expect = math.sqrt(energy / (2 * half) ** 2) / pb.amplitude
+    assert signal_rms(pb, t, 0.04) == pytest.approx(expect, rel=1e-7)
+
+
+def test_eps_rel_is_eps_pre_over_the_signal_rms():
+    """A row's eps_rel is its eps_pre over the signal RMS at its output time, NaN without
+    eps_pre; a record written before eps_rel existed gets the same value from the report."""
+    from harness.analysis.norms import relative_error, signal_rms
+    pb = GaussianPulse()
+    assert relative_error({"eps_pre": 3.0e-3, "t": 0.04}, pb) == pytest.approx(
+        3.0e-3 / signal_rms(pb, 0.04), rel=1e-15)
+    assert math.isnan(relative_error({"eps_pre": math.nan, "t": 0.04}, pb))
