@@ -1,10 +1,13 @@
 """Method interface: discretisation parameters, sampled fields, and the solver protocol."""
 from __future__ import annotations
 
+import inspect
+import json
 import math
 import time
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -124,6 +127,10 @@ class ProbeSeries:
         return cls(x, y, steps, np.full((x.size, steps.size), np.nan))
 
 
+#: the file beside a method's module declaring its best-practice Courant numbers
+BEST_CFL_FILE = "best_cfl.json"
+
+
 @dataclass
 class Timings:
     """Wall and CPU seconds by phase. Phases are exclusive: a phase timed inside another (a
@@ -212,6 +219,24 @@ class Method(ABC):
         """The method's own Courant number where a case gives none, or None for the
         problem's (the published protocol's C 0.1 for the particle methods and FDTD)."""
         return None
+
+    @classmethod
+    def scheme(cls, options: dict) -> str:
+        """The scheme a run with these options is (``scheme_label`` where a method has forms
+        that studies show apart, e.g. ``fdtd4``), else the method's name."""
+        label = getattr(cls, "scheme_label", None)
+        return label(options) if label else cls.name
+
+    @classmethod
+    def best_cfl(cls, problem: Problem, disc: Discretisation) -> float | None:
+        """This scheme's best-practice Courant number on the problem's family (``family``),
+        as the courant study measured it and the method declares it in ``best_cfl.json``
+        beside its module ({method: {family: {scheme: C}}}); None where none is declared."""
+        path = Path(inspect.getfile(cls)).with_name(BEST_CFL_FILE)
+        if not path.is_file():
+            return None
+        table = json.loads(path.read_text()).get(cls.name, {})
+        return table.get(problem.family, {}).get(cls.scheme(dict(disc.options)))
 
     @classmethod
     def bytes_per_point(cls, disc: Discretisation) -> float:

@@ -15,6 +15,10 @@ from .geometry import Geometry
 from .medium import Medium
 
 
+#: density ratio beyond which two media make a problem of the family ``media-stiff``
+STIFF_DENSITY_RATIO = 10.0
+
+
 @dataclass(frozen=True)
 class Domain:
     """Axis-aligned rectangle ``xmin <= x <= xmax``, ``ymin <= y <= ymax`` (m)."""
@@ -89,6 +93,19 @@ class Problem(ABC):
     def geometry(self) -> Geometry:
         """Obstacles and material regions in the domain; none by default (all fluid, ``medium``)."""
         return Geometry()
+
+    @property
+    def family(self) -> str:
+        """The problem family whose best-practice Courant numbers a method applies (the
+        ``courant`` study measures them): ``free`` (one fluid, no obstacle), ``rigid`` (rigid
+        obstacles), ``media`` (material regions), ``media-stiff`` (densities more than
+        :data:`STIFF_DENSITY_RATIO` apart: light particles beside heavy ones are far stiffer
+        than either medium, which limits a particle method's time step [E52])."""
+        g = self.geometry
+        if g.regions:
+            rho = [self.medium.rho0] + [r.medium.rho0 for r in g.regions]
+            return "media-stiff" if max(rho) / min(rho) > STIFF_DENSITY_RATIO else "media"
+        return "rigid" if g.obstacles else "free"
 
     @property
     def max_sound_speed(self) -> float:
