@@ -7,12 +7,12 @@ import sys
 from problems.exceptions import UsageError
 
 from . import anova, bench, dispersion, exact, list as list_cmd, plot_cost, report, run, study
-from . import score, validate
+from . import score, validate, verdict
 from . import store as store_cmd
 from .common import EXIT_DIVERGED, EXIT_INTERRUPTED, EXIT_USAGE
 
 SUBCOMMANDS = (run, validate, study, report, plot_cost, anova, dispersion, bench, list_cmd,
-               store_cmd, exact, score)
+               store_cmd, exact, score, verdict)
 
 
 def make_parser() -> argparse.ArgumentParser:

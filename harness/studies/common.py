@@ -249,6 +249,18 @@ def own_cfl(method: str, fallback: float) -> dict:
     return {} if own else {"cfl": fallback}
 
 
+def practice_cfl(method: str, problem, fallback: float | None = None, **options) -> dict:
+    """A comparison case's Courant number: the scheme's best practice on the problem's family
+    where its method declares one (``Method.best_cfl``, measured by the courant study), else
+    :func:`own_cfl` with ``fallback`` (none given: the problem's default, or the method's
+    ``default_cfl``)."""
+    cls = get_method(method)
+    c = cls.best_cfl(problem, resolve_discretisation(problem, method=cls, **options))
+    if c is not None:
+        return {"cfl": c}
+    return {} if fallback is None else own_cfl(method, fallback)
+
+
 def media_choices(method: str) -> tuple[str | None, tuple]:
     """The method's option across media and its choices, baseline first (``media_option``);
     one untagged run ("yee") for a method that runs media without choices (FDTD)."""

@@ -13,15 +13,19 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from problems import get_problem
+
 from ..output import style
 from ..study.spec import Study, StudyData
 from ..analysis.fits import loglog_slope
 from ..output.tables import layout_label, markdown, write_table
 from ..study.spec import CaseSpec
-from .common import by_scheme, dash, forms_of, gaussian_case, layouts_for, levels_for, line_styles
+from .common import (by_scheme, dash, forms_of, gaussian_case, layouts_for, levels_for,
+                     line_styles, practice_cfl)
 
 PHASES = ("setup", "neighbour", "step")
 T0 = 0.02
+GAUSSIAN = get_problem("gaussian")
 
 
 def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
@@ -34,7 +38,7 @@ def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
         for opts in forms_of(m, published=False):
             for d in layouts_for(m):
                 for dx in levels_for(m, levels):
-                    c = gaussian_case(m, dx, d, **opts)
+                    c = gaussian_case(m, dx, d, **opts, **practice_cfl(m, GAUSSIAN, **opts))
                     out.append(CaseSpec(c.problem, c.method, c.disc, (T0,)))
     return out
 

@@ -11,10 +11,9 @@ from methods import DivergenceError, Discretisation, Fields, get_method
 from methods.base import Method
 from problems import Problem
 
-from ..analysis.norms import error_norms, probe_errors, probe_steps, relative_error
+from ..analysis.norms import error_norms, probe_errors, probe_steps
 
-EPS_KEYS = ("eps_pre", "eps_vel", "eps_rho", "eps_pre_max", "eps_vel_max", "eps_rho_max",
-            "eps_rel")
+EPS_KEYS = ("eps_pre", "eps_vel", "eps_rho", "eps_pre_max", "eps_vel_max", "eps_rho_max")
 
 
 @dataclass
@@ -82,7 +81,6 @@ def run_case(problem: Problem, method_name: str, disc: Discretisation, times: li
             try:
                 f = _advance(method, t, tick)
                 row.update(error_norms(problem, f), t_actual=f.t, diverged=False, error="")
-                row["eps_rel"] = relative_error(row, problem)
                 if keep_fields:
                     result.fields[t] = f
             except DivergenceError as exc:

@@ -9,7 +9,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..analysis.candidate_norms import candidate_norms, problem_of
-from ..analysis.norms import relative_error
+from ..analysis.relative import relative_error
 from ..output.records import write_csv
 from .spec import Study, StudyData
 from .store import CaseStore
@@ -27,8 +27,8 @@ def load_rows(meta: dict, store: CaseStore) -> pd.DataFrame:
             continue
         pb = problem_of(rec["spec"]["problem"], rec["spec"].get("problem_params", {}))
         for r in rec["rows"]:
-            # records from before eps_rel get it from their eps_pre (the same function)
-            rel = r["eps_rel"] if "eps_rel" in r else relative_error(r, pb)
+            # eps_rel from what the record holds: eps_pre over the problem's signal RMS
+            rel = relative_error(r, pb)
             rows.append({"case": case["key"], "status": rec["status"], **case["tags"], **r,
                          "eps_rel": rel, **candidate_norms(r, pb),
                          "code_version": rec["code_version"],

@@ -19,7 +19,8 @@ from problems.exceptions import UsageError
 from .. import __version__
 from ..analysis.candidate_norms import COLUMNS as CANDIDATE_COLUMNS
 from ..analysis.candidate_norms import candidate_norms
-from ..analysis.norms import error_norms, probe_errors, relative_error
+from ..analysis.norms import error_norms, probe_errors
+from ..analysis.relative import relative_error
 from ..analysis.outside import Outside
 from ..output.records import write_csv
 from .case import EPS_KEYS

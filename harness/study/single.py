@@ -16,6 +16,7 @@ from ..output import plots
 from ..output.fields_vtk import save_fields as save_vtk
 from ..output.provenance import provenance
 from ..analysis.candidate_norms import candidate_norms
+from ..analysis.relative import relative_error
 from ..output.records import write_csv, write_json
 from ..output.tables import render
 from .case import run_case
@@ -191,7 +192,7 @@ def execute(problem: Problem, names: list[str], disc: Discretisation, times: lis
         if save_fields is not None and res.fields:
             saved += save_vtk(save_fields, problem, name, get_method(name).family, res.fields)
         for r in res.records:
-            r.update(candidate_norms(r, problem))
+            r.update(candidate_norms(r, problem), eps_rel=relative_error(r, problem))
             r["warning"] = (warnings or {}).get(name, "")
         rows.extend(res.records)
         failed |= any(r["diverged"] for r in res.records)

@@ -206,7 +206,7 @@ def test_signal_rms_of_the_gaussian_is_its_radial_integral():
     this smooth (below 1e-9 at 0.04 m) leave the two equal to 1e-7 relative."""
     from scipy.integrate import quad
 
-    from harness.analysis.norms import signal_rms
+    from harness.analysis.relative import signal_rms
     pb = GaussianPulse()
     t, half = 0.02, pb.half_width
     p = lambda r: float(pb.exact(np.array([r]), np.array([0.0]), t).p[0])  # noqa: E731
@@ -221,7 +221,7 @@ def test_signal_rms_of_the_gaussian_is_its_radial_integral():
 def test_eps_rel_is_eps_pre_over_the_signal_rms():
     """A row's eps_rel is its eps_pre over the signal RMS at its output time, NaN without
     eps_pre; a record written before eps_rel existed gets the same value from the report."""
-    from harness.analysis.norms import relative_error, signal_rms
+    from harness.analysis.relative import relative_error, signal_rms
     pb = GaussianPulse()
     assert relative_error({"eps_pre": 3.0e-3, "t": 0.04}, pb) == pytest.approx(
         3.0e-3 / signal_rms(pb, 0.04), rel=1e-15)
