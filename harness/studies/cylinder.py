@@ -129,8 +129,9 @@ def cases(quick: bool, methods: tuple[str, ...], setup: Setup = RIGID) -> list[C
         if choices is None:
             continue  # a method without walls (media) has no place in this study
         option, treatments = choices
-        for form in forms_of(m, published=False) + [dict(f) for f in
-                                                    setup.extra_forms.get(m, ())]:
+        # the extra forms (rbffd degree 2) in the full study only: --quick checks the plumbing
+        extra = () if quick else setup.extra_forms.get(m, ())
+        for form in forms_of(m, published=False) + [dict(f) for f in extra]:
             levels = form_levels(m, form, q["levels"][cls.family])
             for tr in treatments:
                 opt = {option: tr, **form} if option else dict(form)

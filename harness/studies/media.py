@@ -22,14 +22,14 @@ from ..output import style
 from ..output.tables import fmt_e, layout_label, markdown, write_table
 from ..study.spec import CaseSpec, Study, StudyData
 from .common import (best_forms, by_scheme, cost_cell, dash, form_levels, is_grid, line_styles,
-                     media_choices, practice_cfl, runs_problem, seconds_to_reach,
-                     solver_seconds)
+                     media_choices, runs_problem, seconds_to_reach, solver_seconds)
 
-#: (contrast, interface angle phi, incidence) -> levels; oblique incidence (20 degrees, below
-#: the moderate contrast's critical angle 41.8; beyond air-water's 13.4) on the aligned interface
+#: (contrast, interface angle phi, incidence) -> levels. Oblique incidence (the problem runs
+#: it below the critical angle) is not studied: at 20 degrees a signal the arrival bound [E61]
+#: misses reached its error region and fdtd's error stalled near 3e-3 (issue 33 removed the
+#: provisional rows; the closing note of issue 19 has the measurements)
 PROBLEMS = {("moderate", 0.0, 0.0): (0.24, 0.12, 0.06, 0.03),
             ("moderate", 30.0, 0.0): (0.24, 0.12, 0.06, 0.03),
-            ("moderate", 0.0, 20.0): (0.24, 0.12, 0.06, 0.03),
             ("air-water", 0.0, 0.0): (0.24, 0.12, 0.06), ("air-water", 30.0, 0.0): (0.24, 0.12, 0.06)}
 #: the problems' grouping columns
 G = ["contrast", "phi", "incidence"]
@@ -48,8 +48,7 @@ STRESS_CFL = {("air-water", "particle"): 0.1}
 #: the stability block: particle methods x forms x Courant numbers, both contrasts, phi 0
 STABILITY = dict(dx=0.24, cfl=(0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.6))
 PROFILE_DX = 0.06
-QUICK = dict(problems={("moderate", 0.0, 0.0): (0.48, 0.32), ("air-water", 30.0, 0.0): (0.48,),
-                       ("moderate", 0.0, 20.0): (0.48,)},
+QUICK = dict(problems={("moderate", 0.0, 0.0): (0.48, 0.32), ("air-water", 30.0, 0.0): (0.48,)},
              seeds=(0,), deltas=(0.10,), stability=dict(dx=0.48, cfl=(0.05, 0.3)), finer={})
 TARGETS = (1e-2, 3e-3)
 
@@ -75,8 +74,7 @@ def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
                         lays += [("perturbed", d, s) for d in q["deltas"] for s in seeds]
                     for lay, d, s in lays:
                         out.append(_case(params, m, form, "dx", dict(
-                            disc, dx=dx, layout=lay, delta=d, seed=s,
-                            **practice_cfl(m, pb, cfl, **disc))))
+                            disc, dx=dx, layout=lay, delta=d, seed=s, cfl=cfl)))
     st = q["stability"]
     for contrast in ("moderate", "air-water"):
         params = {"contrast": contrast, "phi": 0.0, "incidence": 0.0}

@@ -17,6 +17,8 @@ from pathlib import Path
 
 import pandas as pd
 
+from methods import get_method
+
 from ..analysis.fits import loglog_slope
 from ..output import style
 from ..output.tables import layout_label, markdown, write_table
@@ -71,8 +73,9 @@ def levels(rows: pd.DataFrame, e: Entry) -> pd.DataFrame:
                          f"harness report results/{e.study}")
     r = r[r.t == r.t.max()]
     r = by_scheme(r, shown=None).rename(columns={"method": "scheme", "method_class": "family"})
-    r["layout_label"] = ["fitted" if lay == "fitted" else layout_label(d)
-                         for lay, d in zip(r.layout, r.delta)]
+    grid = {m for m in r.family.unique() if get_method(m).family == "grid"}
+    r["layout_label"] = ["fitted" if lay == "fitted" else "grid" if fam in grid else
+                         layout_label(d) for lay, d, fam in zip(r.layout, r.delta, r.family)]
     r["seconds"] = solver_seconds(r)
     r["err"] = r[e.metric].where(r.status == "done")
     keys = ["family", "scheme", *e.variant, "layout_label", "dx"]
@@ -128,10 +131,11 @@ def verdict(rows: pd.DataFrame, e: Entry) -> pd.DataFrame:
             fams.append(row)
         reached = sorted((r for r in fams if r["reached"]), key=lambda r: r["seconds"])
         for r in fams:
+            win = r["family"] == (reached[0]["family"] if reached else None)
             r["winner"] = reached[0]["family"] if reached else ""
+            r["runner_up"] = reached[1]["family"] if win and len(reached) > 1 else ""
             r["factor"] = (reached[1]["seconds"] / reached[0]["seconds"]
-                           if len(reached) > 1 and r["family"] == reached[0]["family"]
-                           else math.nan)
+                           if win and len(reached) > 1 else math.nan)
         out += fams
     return pd.DataFrame(out)
 
@@ -155,8 +159,10 @@ def one_line(v: pd.DataFrame) -> str:
             continue
         w = w.iloc[0]
         lead = f"{tgt:g}: {w.variant} {_sec(w)}"
-        parts.append(lead + (f", {w.factor:.3g}x the next" if math.isfinite(w.factor)
-                             else ", the only family to reach it"))
+        # an upper bound on the winner's seconds makes its factor a lower bound
+        at_least = "at least " if w.upper_bound else ""
+        parts.append(lead + (f", {at_least}{w.factor:.3g}x cheaper than {w.runner_up}"
+                             if math.isfinite(w.factor) else ", the only family to reach it"))
     return "; ".join(parts)
 
 

@@ -9,7 +9,7 @@ import pytest
 
 from harness.cli import main
 from harness.studies import STUDIES
-from harness.studies.cylinder import TABLE_TAUS, scattered_split
+from harness.studies.cylinder import RIGID, TABLE_TAUS, scattered_split
 from problems import get_problem
 
 
@@ -47,9 +47,11 @@ def test_quick_cylinder_study_has_every_combination(quick_cylinder):
         g = s[(s.label == o.label) & (s.block == "dx") & np.isclose(s.t, s.t.max())].sort_values("dx")
         assert o.order_probe_rms == pytest.approx(
             np.polyfit(np.log(g.dx), np.log(g.probe_rms), 1)[0], rel=1e-9)
-    # rbffd with both closures, degree 4 and 2, each its own line (issue 32)
-    assert {f"{m} {tr}, {lay}" for m in ("rbffd", "rbffd-d2") for tr in ("ghost", "mirror")
+    # rbffd with both closures, each its own line (issue 32; degree 2 in the full study only)
+    assert {f"rbffd {tr}, {lay}" for tr in ("ghost", "mirror")
             for lay in ("cut", "fitted", "10%")} <= set(orders.label)
+    assert {"degree": 2} in [dict(f) for f in RIGID.extra_forms["rbffd"]]
+    assert any(c.disc.get("degree") == 2 for c in STUDIES["cylinder"].cases(False))
     for f in ("cylinder.md", "orders.md", "cost.md", "courant.md", "exact_probes.csv",
               "attribution.md",
               "cylinder_probes.png", "cylinder_error_dx.png", "cylinder_accuracy_cost.png",
