@@ -56,19 +56,19 @@ def floor2(c: float) -> float:
     return math.floor(c * 100 + 1e-9) / 100
 
 
-def c_grid(method: str, problem, options: dict, quick: bool) -> list[float]:
-    """:data:`C_GRID` up to the scheme's hard limit (rounded down to 0.01; also run) or C_MAX,
-    and its declared best-practice C."""
+def c_grid(method: str, problem, options: dict, quick: bool) -> list[tuple[float, bool]]:
+    """(C, on the grid): :data:`C_GRID` up to the scheme's hard limit (rounded down to 0.01;
+    also run) or C_MAX, and its declared best-practice C (off the grid unless on it: the
+    measurement never reads the declaration, which only gets verified)."""
     cls = get_method(method)
     disc = resolve_discretisation(problem, method=cls, dx=0.1, cfl=C_REF, **options)
     limit = cls.cfl_limit(disc)
     top = C_MAX if limit is None else floor2(limit)
-    cs = list(QUICK["cs"] if quick else C_GRID)
-    cs.append(top)
+    cs = {round(float(c), 2) for c in (*(QUICK["cs"] if quick else C_GRID), top)
+          if c <= top + 1e-12}
     declared = cls.best_cfl(problem, disc)
-    if declared is not None and declared <= top:
-        cs.append(declared)
-    return sorted({round(float(c), 2) for c in cs if c <= top + 1e-12})
+    extra = {round(float(declared), 2)} - cs if declared is not None and declared <= top else set()
+    return [(c, c in cs) for c in sorted(cs | extra)]
 
 
 def _variants(method: str, family: str, problem) -> list[tuple[str, dict]]:
@@ -103,14 +103,14 @@ def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
                                                      if "perturbed" in cls.layouts else []))
                     declared = cls.best_cfl(pb, resolve_discretisation(
                         pb, method=cls, dx=0.1, cfl=C_REF, **opts))
-                    for c in c_grid(m, pb, opts, quick):
+                    for c, on_grid in c_grid(m, pb, opts, quick):
                         for dx in q["levels"][cls.family]:
                             for lay, d, s in lays:
                                 out.append(CaseSpec(name, m, {
                                     "dx": dx, "layout": lay, "delta": d, "seed": s, "cfl": c,
                                     **opts}, problem_params=params,
                                     tags={"family": family, "variant": tag,
-                                          "declared": declared}))
+                                          "declared": declared, "on_grid": on_grid}))
     return out
 
 
@@ -137,6 +137,7 @@ def best_c(g: pd.DataFrame) -> dict:
     """The best-practice C of one scheme on one family from its series ``g`` (module doc):
     ``c_stable``, the largest grid C with every series stable up to it; ``c_best``; ``found``,
     how. A series unstable even at C_REF has no reference: it is left out and counted."""
+    g = g[g.on_grid.astype(bool)]
     ref_ok = g[g.cfl == C_REF].set_index(SERIES[2:]).stable
     keep = [bool(ref_ok.get(tuple(k), False)) for k in g[SERIES[2:]].values]
     dead = int((~ref_ok).sum())
@@ -170,6 +171,8 @@ def best_table(r: pd.DataFrame) -> pd.DataFrame:
         dec = pd.to_numeric(g.get("declared"), errors="coerce").dropna()
         dec = float(dec.iloc[0]) if len(dec) else math.nan
         at = g[np.isclose(g.cfl, dec)] if math.isfinite(dec) else g.iloc[:0]
+        live = set(map(tuple, g[(g.cfl == C_REF) & g.stable][SERIES[2:]].values))
+        at = at[[tuple(k) in live for k in at[SERIES[2:]].values]]  # as best_c: live series
         out.append({"family": family, "scheme": scheme, **best_c(g), "declared": dec,
                     "declared_qualifies": (bool(at.stable.all() and (at.ratio <= RATIO).all())
                                            if len(at) else None),

@@ -52,6 +52,9 @@ def test_each_method_declares_the_measured_best_practice():
     best = _committed()
     assert set(best.family) == set(FAMILIES)
     for x in best.itertuples():
+        if math.isnan(x.c_best):  # unstable even at C 0.1 (csph at air-water): none declared
+            assert math.isnan(x.declared), (x.family, x.scheme)
+            continue
         assert x.declared == pytest.approx(x.c_best, abs=1e-12), (x.family, x.scheme)
         assert bool(x.declared_qualifies), (x.family, x.scheme)
 

@@ -199,7 +199,7 @@ COMMITTED = sorted(p.parent.name for p in (ROOT / "results").glob("*/meta.json")
 
 
 FULL_SIZE = ("table9", "convergence", "snapshots", "cputime", "taguchi", "sweep-cfl",
-             "sweep-ratio", "sweep-dx", "published", "wall")
+             "sweep-ratio", "sweep-dx", "published", "wall", "courant")
 
 
 @pytest.mark.parametrize("name", FULL_SIZE)

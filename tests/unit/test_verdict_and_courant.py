@@ -52,7 +52,7 @@ def test_pareto_keeps_the_points_nothing_beats():
 def _series(cs, ratios, stable=None, n=1):
     stable = stable or [True] * len(cs)
     return pd.DataFrame([dict(family="free", method="m", variant="", layout_label="regular",
-                              dx=0.1 * (k + 1), cfl=c, ratio=r, stable=s)
+                              dx=0.1 * (k + 1), cfl=c, ratio=r, stable=s, on_grid=True)
                          for k in range(n) for c, r, s in zip(cs, ratios, stable)])
 
 
