@@ -22,7 +22,8 @@ from ..output import style
 from ..output.tables import fmt_e, layout_label, markdown, write_table
 from ..study.spec import CaseSpec, Study, StudyData
 from .common import (best_forms, by_scheme, cost_cell, dash, form_levels, is_grid, line_styles,
-                     media_choices, runs_problem, seconds_to_reach, solver_seconds)
+                     media_choices, practice_cfl, runs_problem, seconds_to_reach,
+                     solver_seconds)
 
 #: (contrast, interface angle phi, incidence) -> levels. Oblique incidence (the problem runs
 #: it below the critical angle) is not studied: at 20 degrees a signal the arrival bound [E61]
@@ -72,9 +73,10 @@ def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
                     lays = [("regular", 0.0, 0)]
                     if "perturbed" in cls.layouts:
                         lays += [("perturbed", d, s) for d in q["deltas"] for s in seeds]
-                    for lay, d, s in lays:
+                    for lay, d, s in lays:  # best practice where declared, else cfl
                         out.append(_case(params, m, form, "dx", dict(
-                            disc, dx=dx, layout=lay, delta=d, seed=s, cfl=cfl)))
+                            disc, dx=dx, layout=lay, delta=d, seed=s,
+                            **practice_cfl(m, pb, cfl, **disc))))
     st = q["stability"]
     for contrast in ("moderate", "air-water"):
         params = {"contrast": contrast, "phi": 0.0, "incidence": 0.0}

@@ -14,13 +14,14 @@ import numpy as np
 import pandas as pd
 
 from methods import get_method
+from problems import get_problem
 
 from ..analysis.fits import loglog_slope
 from ..output import style
 from ..output.tables import fmt_e, markdown, write_table
 from ..study.spec import CaseSpec, Study, StudyData
 from .common import (by_scheme, cost_cell, dash, form_levels, forms_of, line_styles,
-                     seconds_to_reach, solver_seconds, wall_label, wall_layouts)
+                     practice_cfl, seconds_to_reach, solver_seconds, wall_label, wall_layouts)
 
 THETA, THETAS = 30.0, (0.0, 15.0, 45.0)
 LEVELS = {"particle": (0.24, 0.12, 0.06, 0.03), "grid": (0.24, 0.12, 0.06, 0.03, 0.015)}
@@ -36,8 +37,10 @@ TARGETS = (1e-2, 3e-3)
 
 def _case(method, option, treatment, dx, layout, delta, seed, theta, block, capture="",
           opts=None):
+    disc = {option: treatment, **(opts or {})}
+    cfl = practice_cfl(method, get_problem("wall", theta=theta), **disc)  # best practice
     return CaseSpec("wall", method, {"dx": dx, "layout": layout, "delta": delta, "seed": seed,
-                                     option: treatment, **(opts or {})},
+                                     **disc, **cfl},
                     problem_params={"theta": theta},
                     tags={"treatment": treatment, "theta": theta, "block": block},
                     capture=capture)
