@@ -99,6 +99,12 @@ def minutes(study: str) -> float:
             - datetime.fromisoformat(m["started"])).total_seconds() / 60
 
 
+def _case_minutes(study: str) -> float:
+    """The cases' wall seconds, each at its last output time (cumulative), in minutes."""
+    r = csv(f"{study}/runs.csv")
+    return float(r[r.t == r.groupby("case").t.transform("max")].wall_s.sum() / 60)
+
+
 def cput(method: str, layout: str, dx: float, col: str) -> float:
     d = csv("cputime/cputime.csv")
     row = d[(d.method == method) & (d.layout_label == layout) & (d.dx == dx)]
@@ -311,7 +317,11 @@ DERIVED = [
     (RESULTS, "added in a run of {:.1f} min on 2 cores: `started`", lambda: (minutes("sweep-cfl"),)),
     (RESULTS, "101 runs, {:.2f} min on 2 cores", lambda: (minutes("sweep-ratio"),)),
     (RESULTS, "C 0.35; {:.2f} min", lambda: (minutes("sweep-dx"),)),
+    (RESULTS, "cases; {:.1f} min of the cases' `wall_s` on 2 cores", lambda: (_case_minutes("courant"),)),
     # cputime
+    (RESULTS, "is {:.1f} % of its time at dx 0.08",
+     lambda: (100 * cput("rbffd", "regular", 0.08, "wall_setup_s")
+              / cput("rbffd", "regular", 0.08, "wall_total_s"),)),
     (RESULTS, "p = {:.2f}-{:.2f} for sph and csph on every layout and {:.2f} for fdtd",
      lambda: (*_exponent_range("p_per_step"), _exponent_range("p_per_step", ("fdtd",))[0])),
     (RESULTS, "like N^{:.2f}-{:.2f} for SPH", lambda: _exponent_range("p_total_wall")),
@@ -449,9 +459,11 @@ TRACEABLE = [
      ["convergence/convergence.csv", "convergence/orders.csv"], ["0.015", "1.44"], (1,)),
     (RESULTS, "eps_pre at 2000 steps (t = 7.06 ms)", "rbffd 8.05e-6.",
      ["snapshots/snapshots.csv"], ["1.44", "2000"], (1, 1e3)),
-    (RESULTS, "At 160801 particles", "27.6 ms", ["cputime/cputime.csv"], [], (1, 1e3)),
-    (RESULTS, "FDTD: 4.25 ms/step at 2563201 cells", "cell-updates/s)", ["cputime/cputime.csv"],
+    (RESULTS, "At 160801 particles", "25.2 ms", ["cputime/cputime.csv"], [], (1, 1e3)),
+    (RESULTS, "FDTD: 4.46 ms/step at 2563201 cells", "(2.47e8).", ["cputime/cputime.csv"],
      [], (1, 1e3)),
+    (RESULTS, "rbffd's set-up (the weights:", "6.73e6 node-steps/s)", ["cputime/cputime.csv"],
+     ["52", "65"], (1, 1e3)),
     (RESULTS, "| source | dof | F (eps_pre) |", "| Error | 8 | | | 2.0e-4 | |",
      ["taguchi/anova_eps_pre.csv"], [], (1,)),
     (RESULTS, "AxB table of mean eps_pre", "(0.127).", ["taguchi/two_way_AB.csv"],
@@ -520,6 +532,9 @@ TRACEABLE = [
      ["media/cost.csv", "media/orders.csv"], ["0.06", "0.12", "0.03", "0.15"], (1,)),
     (README, "The workshop pulse and a penetrable cylinder", "fdtd4 0.902 s |",
      ["fluid-cylinder/cost.csv", "fluid-cylinder/orders.csv"], ["510"], (1,)),
+    (RESULTS, "## courant/ — each scheme's best-practice", "last output time, not the cylinders' longer runs.",
+     ["courant/best.csv", "courant/courant.csv"], ["906", "0.24", "0.12", "0.06", "0.0118", "1.01"],
+     (1,)),
     (RESULTS, "- The CI speed guard", "against the 2x limit.", [],
      ["0.86", "0.98", "0.92", "1.84", "1.80", "1.85", "0.82", "1.31"], (1,)),
 ]
