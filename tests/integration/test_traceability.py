@@ -422,9 +422,14 @@ def test_derived_number_matches_its_files(name, template, values):
 #: ``start`` and the end of ``end`` is in one of ``files`` (in any of ``scales``; a number
 #: followed by % also as a fraction), except the parameters and the derived numbers above
 TRACEABLE = [
-    (README, "| finding | where |", "in 3.03 s |",
-     ["convergence/orders.csv", "cost/accuracy_cost.csv", "validation/plane-wave.csv"],
-     ["0.02", "0.24", "0.12", "0.08", "0.03"], (1,)),
+    (README, "| finding | where |", "| FDTD converges at second order (1.96);",
+     ["verdict/verdict.csv", "convergence/orders.csv"],
+     ["0.1", "0.03", "0.01", "0.003", "1e-2", "3e-3", "1e-3", "0.001"], (1,)),
+    (README, "| A rigid wall at 30 degrees to the lattice", "cut cells converges at 2.76 |",
+     ["wall/cost.csv", "wall/orders.csv"], [], (1,)),
+    (RESULTS, "## verdict/ — best against best", "a family that never reaches them.",
+     ["verdict/verdict.csv"], ["0.1", "0.03", "0.01", "0.003", "1e-2", "3e-3", "1e-3", "0.001"],
+     (1,)),
     (PM_DOC, "| `gaussian` |", "test_gaussian_exact.py`) |", [], ["0.5", "1e-9"], (1,)),
     (RESULTS, "- FDTD converges at order", "`results/convergence/orders.csv`);",
      ["convergence/orders.csv"], ["0.24", "0.015"], (1,)),
@@ -520,7 +525,7 @@ TRACEABLE = [
      ["cylinder/cost.csv", "cylinder/orders.csv", "cylinder/cylinder.csv"], [], (1,)),
     (RESULTS, "## media/ — a plane pulse crossing", "the problem still runs oblique incidence.",
      ["media/media.csv", "media/orders.csv", "media/spurious.csv", "media/cost.csv"],
-     ["434", "0.24", "0.03", "0.06", "0.015", "0.0075", "3596"], (1,)),
+     ["434", "250", "0.24", "0.03", "0.06", "0.015", "0.0075", "3596"], (1,)),
     (RESULTS, "**The stress contrast**", "R and T within 0.01 %).",
      ["media/stability.csv", "media/media.csv"], ["0.24", "0.02", "0.6", "3596", "0.015"],
      (1, 1e3)),
