@@ -47,7 +47,7 @@ C_GRID = (0.1, 0.2, 0.3, 0.4, 0.5, 0.7, 0.9)
 C_MAX = 1.0
 #: a case qualifies while its error is at most this times its error at C_REF
 RATIO = 1.01
-QUICK = dict(families=("free", "rigid"), levels={"particle": (0.48,), "grid": (0.24,)},
+QUICK = dict(families=("free",), levels={"particle": (0.48,), "grid": (0.24,)},
              deltas=(0.10,), cs=(0.1, 0.5))
 
 

@@ -28,8 +28,12 @@ def quick_courant(tmp_path_factory):
 def test_quick_courant_measures_every_scheme(quick_courant):
     best = pd.read_csv(quick_courant / "best.csv")
     schemes = {"sph", "csph", "fdtd", "fdtd4", "fdtd4-dablain", "rbffd"}
-    assert set(zip(best.family, best.scheme)) == {(f, s) for f in ("free", "rigid")
-                                                  for s in schemes}
+    assert set(zip(best.family, best.scheme)) == {("free", s) for s in schemes}
+    # the other families' cases (wall treatments, media forms, fitted layouts) in the full study
+    full = STUDIES["courant"].cases(False)
+    assert {c.tags["family"] for c in full} == set(FAMILIES)
+    assert {c.tags["variant"] for c in full if c.tags["family"] == "rigid"} >= {"dummy", "mirror",
+                                                                              "conformal", "ghost"}
     assert (best.c_best <= best.c_stable + 1e-12).all() and (best.c_best >= 0.1).all()
     # Yee's phase error falls as C rises to its limit 1/sqrt(2) in every direction [E19]:
     # its best practice is the limit, rounded down
