@@ -98,6 +98,14 @@ def wall_layouts(method: str, seeds, deltas) -> list[tuple[str, float, int]]:
     return out
 
 
+def layout_name(layout: str, delta: float, grid: bool = False) -> str:
+    """A layout as tables name it: ``fitted``, ``grid`` (a grid method's regular lattice with
+    ``grid``), ``regular``, or the perturbation (``5%``, ...)."""
+    if layout == "fitted":
+        return "fitted"
+    return "grid" if grid else layout_label(delta)
+
+
 def wall_label(row) -> str:
     """``method treatment, layout`` of a wall-study row (cut / grid / fitted / 5% ...)."""
     lay = {"regular": "grid" if is_grid(row) else "cut", "fitted": "fitted"}.get(
@@ -154,11 +162,10 @@ def scheme_of(row: dict) -> str:
     """The scheme a record row shows as: its method's ``scheme_label`` of the row's options
     (e.g. ``cspm`` for csph with ``correction = cspm``), else the method's name."""
     try:
-        label = getattr(get_method(row["method"]), "scheme_label", None)
+        cls = get_method(row["method"])
     except ValueError:  # a record of a method no longer registered
         return row["method"]
-    opts = {k: v for k, v in row.items() if isinstance(v, str) or pd.notna(v)}
-    return label(opts) if label else row["method"]
+    return cls.scheme({k: v for k, v in row.items() if isinstance(v, str) or pd.notna(v)})
 
 
 def by_scheme(rows: pd.DataFrame, families: tuple[str, ...] | None = None,

@@ -1,7 +1,8 @@
 """courant: each scheme's best-practice Courant number per problem family (docs/usage.md).
 
 Every method x scheme (its default and best forms) x wall treatment or media form x layout
-(regular, 5 % and 10 % perturbed, seed 0; fitted beside walls) runs at two dx levels over a
+(regular, perturbed with seed 0: 5 % and 10 % on the Gaussian, 10 % elsewhere; fitted beside
+walls) runs at two dx levels over a
 grid of Courant numbers on each family's problem. A scheme's best-practice C on a family is
 the largest C, to two digits, at which every one of its cases is stable to the problem's last
 output time and its error there is at most 1 % above the case's error at the smallest C the
@@ -22,9 +23,10 @@ from methods import get_method, resolve_discretisation
 from problems import get_problem
 
 from ..output import style
-from ..output.tables import fmt_e, layout_label, markdown, write_table
+from ..output.tables import fmt_e, markdown, write_table
 from ..study.spec import CaseSpec, Study, StudyData
-from .common import by_scheme, forms_of, line_styles, media_choices, runs_problem, wall_layouts
+from .common import (by_scheme, forms_of, layout_name, line_styles, media_choices, runs_problem,
+                     wall_layouts)
 
 #: family -> (problem, parameters): the problem each family's Courant numbers are measured on
 FAMILIES = {"free": ("gaussian", {}), "rigid": ("wall", {"theta": 30.0}),
@@ -56,7 +58,8 @@ def floor2(c: float) -> float:
     return math.floor(c * 100 + 1e-9) / 100
 
 
-def c_grid(method: str, problem, options: dict, quick: bool) -> list[tuple[float, bool]]:
+def c_grid(method: str, problem, options: dict, quick: bool,
+           declared: float | None) -> list[tuple[float, bool]]:
     """(C, on the grid): :data:`C_GRID` up to the scheme's hard limit (rounded down to 0.01;
     also run) or C_MAX, and its declared best-practice C (off the grid unless on it: the
     measurement never reads the declaration, which only gets verified)."""
@@ -66,7 +69,6 @@ def c_grid(method: str, problem, options: dict, quick: bool) -> list[tuple[float
     top = C_MAX if limit is None else floor2(limit)
     cs = {round(float(c), 2) for c in (*(QUICK["cs"] if quick else C_GRID), top)
           if c <= top + 1e-12}
-    declared = cls.best_cfl(problem, disc)
     extra = {round(float(declared), 2)} - cs if declared is not None and declared <= top else set()
     return [(c, c in cs) for c in sorted(cs | extra)]
 
@@ -103,7 +105,7 @@ def cases(quick: bool, methods: tuple[str, ...]) -> list[CaseSpec]:
                                                      if "perturbed" in cls.layouts else []))
                     declared = cls.best_cfl(pb, resolve_discretisation(
                         pb, method=cls, dx=0.1, cfl=C_REF, **opts))
-                    for c, on_grid in c_grid(m, pb, opts, quick):
+                    for c, on_grid in c_grid(m, pb, opts, quick, declared):
                         for dx in q["levels"][cls.family]:
                             for lay, d, s in lays:
                                 out.append(CaseSpec(name, m, {
@@ -122,8 +124,7 @@ def series(rows: pd.DataFrame) -> pd.DataFrame:
     r["variant"] = r.variant.fillna("").astype(str)
     r["cfl"] = r.cfl.round(2)
     r["stable"] = (r.status == "done") & np.isfinite(r.eps_pre)
-    r["layout_label"] = ["fitted" if lay == "fitted" else layout_label(d)
-                         for lay, d in zip(r.layout, r.delta)]
+    r["layout_label"] = [layout_name(lay, d) for lay, d in zip(r.layout, r.delta)]
     ref = r[(r.cfl == C_REF) & r.stable].set_index(SERIES).eps_pre
     r["ratio"] = [e / ref.get(tuple(k), math.nan) for e, k in zip(r.eps_pre, r[SERIES].values)]
     return r.sort_values(SERIES + ["cfl"]).reset_index(drop=True)

@@ -21,8 +21,8 @@ from methods import get_method
 
 from ..analysis.fits import loglog_slope
 from ..output import style
-from ..output.tables import layout_label, markdown, write_table
-from .common import by_scheme, line_styles, seconds_to_reach, solver_seconds
+from ..output.tables import markdown, write_table
+from .common import by_scheme, layout_name, line_styles, seconds_to_reach, solver_seconds
 
 #: the field problems' targets of eps_rel, and the cylinders' of the probe error (peak units)
 FIELD_TARGETS = (0.1, 0.03, 0.01, 0.003)
@@ -72,10 +72,10 @@ def levels(rows: pd.DataFrame, e: Entry) -> pd.DataFrame:
         raise ValueError(f"{e.study}: its rows have no {e.metric!r}; regenerate them with "
                          f"harness report results/{e.study}")
     r = r[r.t == r.t.max()]
-    r = by_scheme(r, shown=None).rename(columns={"method": "scheme", "method_class": "family"})
+    r = by_scheme(r).rename(columns={"method": "scheme", "method_class": "family"})
     grid = {m for m in r.family.unique() if get_method(m).family == "grid"}
-    r["layout_label"] = ["fitted" if lay == "fitted" else "grid" if fam in grid else
-                         layout_label(d) for lay, d, fam in zip(r.layout, r.delta, r.family)]
+    r["layout_label"] = [layout_name(lay, d, fam in grid)
+                         for lay, d, fam in zip(r.layout, r.delta, r.family)]
     r["seconds"] = solver_seconds(r)
     r["err"] = r[e.metric].where(r.status == "done")
     keys = ["family", "scheme", *e.variant, "layout_label", "dx"]
