@@ -3,8 +3,10 @@ wall treatment x layout at D/10, D/20, D/40 (grids two levels finer, cheap), the
 against the exact ones, observed orders, the accuracy-cost plane (docs/usage.md).
 
 Each method declares how it realises walls (``wall_option``) and its layouts; the study
-iterates them. Each method runs at its own best-practice Courant number (:data:`CFL`); a
-check block reruns the D/20 cases at C 0.1 to show what that choice costs in accuracy.
+iterates them. Each scheme runs at its declared best-practice Courant number for the
+problem's family (``Method.best_cfl``, measured by the courant study; :data:`CFL` where it
+declares none); a check block reruns the D/20 cases at C 0.1 to show what that choice costs
+in accuracy.
 The same study of another cylinder problem (the penetrable one: :mod:`.fluid_cylinder`) is a
 :class:`Setup` naming its problem and the method option it iterates.
 """
@@ -24,15 +26,15 @@ from ..output import style
 from ..output.tables import fmt_e, layout_label, markdown, write_table
 from ..study.spec import CaseSpec, Study, StudyData
 from .common import (by_scheme, cost_cell, dash, draw_scored, form_levels, forms_of,
-                     line_styles, media_choices, own_cfl, runs_problem, seconds_to_reach,
+                     line_styles, media_choices, practice_cfl, runs_problem, seconds_to_reach,
                      solver_seconds, wall_label, wall_layouts)
 
 LEVELS = {"particle": (0.1, 0.05, 0.025), "grid": (0.1, 0.05, 0.025, 0.0125, 0.00625)}
 FIGURE_DX = 0.05  # D/20: the workshop figure and the maps
 SEEDS = (0, 1, 2)
 DELTAS = (0.05, 0.10)
-#: each family's Courant number: SPH's error barely moves with C below 0.9 (study sweep-cfl),
-#: Yee's limit is 1/sqrt(2); the check block measures the difference at C 0.1
+#: each family's Courant number for a scheme that declares no best practice and no
+#: ``default_cfl`` of its own; the check block measures the difference at C 0.1
 CFL = {"particle": 0.3, "grid": 0.5}
 CHECK_CFL = 0.1
 QUICK = dict(levels={"particle": (0.2, 0.14), "grid": (0.2, 0.14, 0.1)}, figure_dx=0.14,
@@ -135,6 +137,7 @@ def cases(quick: bool, methods: tuple[str, ...], setup: Setup = RIGID) -> list[C
             levels = form_levels(m, form, q["levels"][cls.family])
             for tr in treatments:
                 opt = {option: tr, **form} if option else dict(form)
+                cfl = practice_cfl(m, problem, CFL[cls.family], **opt)
                 for dx in levels + (() if form or quick else setup.fine.get(m, ())):
                     if not runs_problem(m, problem, dx=dx, **opt):
                         continue  # refused at this level (rbffd's images of a small disc)
@@ -145,7 +148,7 @@ def cases(quick: bool, methods: tuple[str, ...], setup: Setup = RIGID) -> list[C
                         keep = dx == q["figure_dx"] and lay != "perturbed" and not form
                         out.append(CaseSpec(setup.problem, m, {"dx": dx, "layout": lay,
                                                                "delta": d, "seed": s, **opt,
-                                                               **own_cfl(m, CFL[cls.family])},
+                                                               **cfl},
                                             times=every if keep else every[-1:],
                                             tags={"treatment": tr, "block": "dx"},
                                             capture="pressure_grid" if keep else ""))

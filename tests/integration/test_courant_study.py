@@ -63,7 +63,7 @@ def test_each_method_declares_the_measured_best_practice():
         assert bool(x.declared_qualifies), (x.family, x.scheme)
 
 
-@pytest.mark.parametrize("study", ["cputime"])
+@pytest.mark.parametrize("study", ["cputime", "wall", "media", "cylinder", "fluid-cylinder"])
 def test_comparison_studies_run_each_scheme_at_its_best_practice(study):
     best = _committed().set_index(["family", "scheme"]).c_best
     n = 0
@@ -73,7 +73,9 @@ def test_comparison_studies_run_each_scheme_at_its_best_practice(study):
         pb, disc, _ = c.resolve()
         cls = get_method(c.method)
         key = (pb.family, cls.scheme(dict(disc.options)))
-        if key in best.index:
+        if key in best.index and math.isnan(best[key]):
+            assert cls.best_cfl(pb, disc) is None, (c, key)  # none declared: the fallback
+        elif key in best.index:
             assert disc.cfl(pb.max_sound_speed) == pytest.approx(best[key], rel=1e-12), (c, key)
             n += 1
     assert n > 0
