@@ -73,14 +73,18 @@ def check_resources(problem: Problem, names: list[str], disc: Discretisation) ->
 
 def courant_warnings(problem: Problem, names: list[str], disc: Discretisation,
                      force: bool) -> dict[str, str]:
-    """Methods without a hard limit above the studied Courant range: refuse, or with --force
-    warn and return the warning for the run record."""
+    """Methods without a hard limit above the studied Courant range (the sweep-cfl study's top,
+    or the scheme's best practice on the problem's family where the courant study vouches for
+    more): refuse, or with --force warn and return the warning for the run record."""
     c = disc.cfl(problem.medium.c0)
     out = {}
     for m in names:
-        if get_method(m).cfl_limit(disc) is None and c > SWEEP_CFL_MAX:
-            out[m] = (f"{m}: Courant number C = {c:.4g} is above {SWEEP_CFL_MAX}, the top of the "
-                      "sweep-cfl study's stable range; it may diverge")
+        cls = get_method(m)
+        vouched = max(SWEEP_CFL_MAX, cls.best_cfl(problem, disc) or 0.0)
+        if cls.cfl_limit(disc) is None and c > vouched * (1 + 1e-9):
+            out[m] = (f"{m}: Courant number C = {c:.4g} is above {vouched:g}, the largest C the "
+                      f"sweep-cfl and courant studies ran it stably at on a {problem.family} "
+                      "problem; it may diverge")
     if out and not force:
         raise UsageError("; ".join(out.values()) + ". Rerun with --force to proceed")
     for w in out.values():

@@ -153,6 +153,23 @@ def test_courant_warning_needs_force(tmp_path, capsys):
     assert "Courant" in df["warning"].iloc[0]
 
 
+def test_declared_best_practice_runs_without_force(tmp_path, capsys):
+    """sph's best practice on the Gaussian (C 1.0, courant study) is above the sweep-cfl range:
+    the courant study vouches for it, so it runs without --force; just above it still refuses."""
+    from methods import get_method, resolve_discretisation
+    from problems import get_problem
+    pb = get_problem("gaussian")
+    sph = get_method("sph")
+    best = sph.best_cfl(pb, resolve_discretisation(pb, method=sph, dx=0.8))
+    assert best is not None and best > 0.925
+    argv = ["run", "--problem", "gaussian", "--methods", "sph", "--dx", "0.8", "--t-end", "0.004"]
+    assert main(argv + ["--cfl", f"{best:g}", "--out", str(tmp_path / "a")]) in (0, 3)
+    df = pd.read_csv(tmp_path / "a" / "runs.csv")
+    assert "warning" not in df or df["warning"].isna().all()
+    assert main(argv + ["--cfl", f"{best * 1.01:g}", "--out", str(tmp_path / "b")]) == EXIT_USAGE
+    assert f"above {best:g}" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_interrupted_study_keeps_finished_cases_and_resumes(sig, tmp_path):
     out, hold = tmp_path / "st", tmp_path / "hold"
