@@ -21,7 +21,9 @@ COMMITTED = ROOT / "results" / "courant" / "best.csv"
 @pytest.fixture(scope="module")
 def quick_courant(tmp_path_factory):
     out = tmp_path_factory.mktemp("courant") / "courant"
-    assert main(["study", "courant", "--quick", "--out", str(out), "--jobs", "2"]) == 0
+    # in this process: one process loads the compiled kernels once (a pool of 2 beside the other
+    # xdist worker costs 60 % more CPU on the 2 cores); table9 keeps the pool path
+    assert main(["study", "courant", "--quick", "--out", str(out)]) == 0
     return out
 
 

@@ -13,7 +13,8 @@ from harness.studies import STUDIES
 @pytest.fixture(scope="module")
 def quick_media(tmp_path_factory):
     out = tmp_path_factory.mktemp("media") / "media"
-    assert main(["study", "media", "--quick", "--out", str(out), "--jobs", "2"]) in (0, 3)
+    # in this process (see test_courant_study): less CPU than a pool beside the other worker
+    assert main(["study", "media", "--quick", "--out", str(out)]) in (0, 3)
     return out
 
 

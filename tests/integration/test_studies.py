@@ -79,7 +79,8 @@ def test_table9_quick_has_every_row(table9_ref):
 
 def test_convergence_quick(tmp_path):
     out = tmp_path / "convergence"
-    assert main(["study", "convergence", "--quick", "--out", str(out), "--jobs", "2"]) == 0
+    # in this process (see test_courant_study); table9 above keeps the pool path
+    assert main(["study", "convergence", "--quick", "--out", str(out)]) == 0
     rows = pd.read_csv(out / "runs.csv")
     assert (rows["status"] == "done").all()
     # (sph, csph, cspm, rbffd) x 3 layouts x 3 dx + fdtd x 3 dx + its two best forms x 2 dx
