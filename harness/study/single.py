@@ -80,8 +80,10 @@ def courant_warnings(problem: Problem, names: list[str], disc: Discretisation,
     out = {}
     for m in names:
         cls = get_method(m)
+        if cls.cfl_limit(disc) is not None:
+            continue  # a hard limit: the method's own check refuses above it
         vouched = max(SWEEP_CFL_MAX, cls.best_cfl(problem, disc) or 0.0)
-        if cls.cfl_limit(disc) is None and c > vouched * (1 + 1e-9):
+        if c > vouched * (1 + 1e-9):
             out[m] = (f"{m}: Courant number C = {c:.4g} is above {vouched:g}, the largest C the "
                       f"sweep-cfl and courant studies ran it stably at on a {problem.family} "
                       "problem; it may diverge")
